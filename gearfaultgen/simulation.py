@@ -58,8 +58,10 @@ def _output_path(path) -> Path:
 
 def _write_root_attrs(f, config: GearboxConfig, seed: int | None) -> None:
     from . import __version__
+    from .numerics import current_state
 
     f.attrs["package_version"] = __version__
+    f.attrs["numerics"] = current_state().record()  # mode, x86-64 level, library versions (gearfaultgen.numerics)
     f.attrs["config_toml"] = config.to_toml()
     if seed is not None:
         f.attrs["seed"] = int(seed)

@@ -34,6 +34,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--max-duration", type=float, default=MAX_RUN_DURATION_S, metavar="S",
                         help=f"refuse runs longer than S seconds (default {MAX_RUN_DURATION_S:g})")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    from ..numerics import MODES, PORTABLE_LEVEL
+
+    parser.add_argument("--numerics", choices=MODES, default="portable",
+                        help=f"portable (default): the same bits on every x86-64 CPU from {PORTABLE_LEVEL} up "
+                             "(workers started with pinned SIMD, BLAS, libm and numba targets); native: this CPU's "
+                             "fastest kernels (`gearfaultgen numerics`)")
 
 
 # After Ctrl-C, loky's resource tracker (a separate process) may warn about a semaphore the interrupted pool
@@ -54,7 +60,7 @@ def run(args) -> int:
         raise ValueError(f"`--max-duration` must be > 0 s, got {args.max_duration!r}")
     report = generate(args.recipe, args.out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler,
                       overwrite=args.overwrite, progress=not args.no_progress, max_bytes=args.max_bytes,
-                      max_run_duration_s=args.max_duration)
+                      max_run_duration_s=args.max_duration, numerics=args.numerics)
     rebuilt = report.rebuilt_shards
     why = sorted({r["reason"].split(":")[0] for r in rebuilt})
     print(f"{report.out_dir}: {report.n_stored} of {report.n_runs} runs in {report.n_shards} shards "

@@ -55,6 +55,9 @@ def _summary(index, args) -> None:
     print(f"{root}: {len(m)} runs, {m['shard'].nunique()} shards, {len(channels)} channel(s), fs = {fs:g} Hz, "
           f"{int(m['n_samples'].iloc[0])} samples per run, made by {simulator}; generation "
           f"{index.generation_id[:12]}")
+    numerics = attrs.get("numerics", {})
+    print(f"dataset id {index.dataset_id} (compare: `gearfaultgen verify DIR --against ID`); numerics "
+          f"{numerics.get('mode', 'unrecorded')}{' ' + numerics['level'] if numerics.get('level') else ''}")
     split_cols = index.protocols
     table = pd.DataFrame({"label": m.groupby("label_name")["label"].first(),
                           "runs": m.groupby("label_name").size()})

@@ -19,11 +19,11 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any, ClassVar
 
 from .._validation import ConfigError, check_integer
+from ..numerics import THREAD_VARIABLES
 
 __all__ = ["BACKENDS", "THREAD_ENV", "Backend", "DaskBackend", "LokyBackend", "get_backend"]
 
-THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
-              "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+THREAD_ENV = THREAD_VARIABLES
 
 
 class Backend:
@@ -50,11 +50,18 @@ class Backend:
       order of completion. A backend must therefore not change the task or the process state ``fn`` reads
       beyond thread limits: workers should run one task at a time with one BLAS/numba thread (``THREAD_ENV``
       set to 1; ``fn`` sets it too), which is for speed (no oversubscription), not for the results.
+    - Numerics: when the runner sets :attr:`worker_env` (portable numerics, :mod:`gearfaultgen.numerics`),
+      every worker process must be *started* with those variables (they are read at process start), also for
+      one job; a backend that cannot start processes (``starts_processes = False``) leaves it to the caller,
+      and ``fn`` refuses to run where the numerics are not the ones asked for.
     """
 
     name: ClassVar[str] = ""
     help: ClassVar[str] = ""
     uses_scheduler: ClassVar[bool] = False
+    starts_processes: ClassVar[bool] = False
+    #: environment variables every worker process must start with (set by the runner; None: inherit ours)
+    worker_env: dict[str, str] | None = None
 
     def __init__(self, jobs: int = 1, scheduler: str | None = None):
         self.jobs = check_integer("jobs", jobs, minimum=1)
@@ -90,15 +97,37 @@ class LokyBackend(Backend):
 
     name = "loky"
     help = "local processes (default)"
+    starts_processes = True
 
     def map_unordered(self, fn, tasks):
         if not tasks:
+            return
+        if self.worker_env is not None:
+            yield from self._map_in_started_workers(fn, tasks)
             return
         from joblib import Parallel, delayed, parallel_config
 
         with parallel_config(backend="loky", inner_max_num_threads=1):
             yield from Parallel(n_jobs=min(self.jobs, len(tasks)), return_as="generator_unordered")(
                 delayed(fn)(t) for t in tasks)
+
+
+    def _map_in_started_workers(self, fn, tasks):
+        """Worker processes started with :attr:`worker_env` (also for one job: never this process)."""
+        from concurrent.futures import as_completed
+
+        from ..numerics import portable_executor, shutdown_portable_executor
+
+        executor = portable_executor(min(self.jobs, len(tasks)), {**{k: "1" for k in THREAD_ENV}, **self.worker_env})
+        futures = [executor.submit(fn, t) for t in tasks]
+        try:
+            for future in as_completed(futures):
+                yield future.result()
+        except BaseException:  # an error, an interruption, or the caller stopped reading: no worker goes on
+            for future in futures:
+                future.cancel()
+            shutdown_portable_executor(kill_workers=True)
+            raise
 
 
 class DaskBackend(Backend):
@@ -109,19 +138,33 @@ class DaskBackend(Backend):
     name = "dask"
     help = "a Dask cluster (--scheduler ADDR, or a LocalCluster on 127.0.0.1)"
     uses_scheduler = True
+    starts_processes = True  # a LocalCluster's; a remote cluster's workers must be started portable by their owner
 
     def __init__(self, jobs: int = 1, scheduler: str | None = None):
         super().__init__(jobs, scheduler)
         self._client = self._cluster = None
 
     def start(self) -> None:
+        import os
+
         from dask.distributed import Client, LocalCluster
 
         if self.scheduler:
             self._client = Client(self.scheduler)
         else:
-            self._cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
-                                         host="127.0.0.1", dashboard_address=None, env={k: "1" for k in THREAD_ENV})
+            env = {**{k: "1" for k in THREAD_ENV}, **(self.worker_env or {})}
+            # the nanny processes are started now and inherit this environment (read by their workers at start)
+            saved = {k: os.environ.get(k) for k in env}
+            os.environ.update(env)
+            try:
+                self._cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
+                                             host="127.0.0.1", dashboard_address=None, env=env)
+            finally:
+                for k, v in saved.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+                    else:
+                        os.environ[k] = v
             self._client = Client(self._cluster)
 
     def close(self) -> None:

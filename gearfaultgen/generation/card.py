@@ -287,6 +287,40 @@ def _noise_lines(recipe: Recipe, manifest) -> list[str]:
     return lines + [""] if len(lines) > 2 else []
 
 
+def _dataset_id(out: Path) -> str:
+    from ..io.manifest import generation_id, read_sha256sums
+
+    return generation_id(read_sha256sums(out / "SHA256SUMS"))
+
+
+def _numerics_lines(out: Path, tasks) -> list[str]:
+    """How the data were computed (from the first stored shard's ``numerics`` record) and on what machine."""
+    import h5py
+
+    from ..numerics import host_cpu
+
+    record = None
+    for t in tasks:
+        try:
+            with h5py.File(out / t.name, "r") as f:
+                record = json.loads(f.attrs["numerics"])
+            break
+        except (OSError, KeyError, ValueError):
+            continue
+    cpu = host_cpu()
+    built = f"built on {cpu['model']} ({cpu['level']}, {cpu['cores']} cores)"
+    if record is None:
+        return [f"- Numerics: not recorded; {built}."]
+    libs = ", ".join(f"{k} {v}" for k, v in sorted(record.get("libraries", {}).items()))
+    if record.get("mode") == "portable":
+        how = (f"portable, {record.get('level')} (pinned SIMD dispatch, OpenBLAS kernel, libm variants and numba "
+               "target: the same bits on every x86-64 CPU from that level up with these library versions)")
+    else:
+        how = (f"native, {record.get('level')} (this CPU's kernels: another CPU may give other last bits and so "
+               "another dataset id)")
+    return [f"- Numerics: {how}; {libs}; {built} (`gearfaultgen numerics`)."]
+
+
 def write_data_card(out: Path, recipe: Recipe, manifest, failures, tasks) -> Path:
     """Write ``DIR/README.md`` (and ``DIR/spectra.png`` when matplotlib is available)."""
     import pandas as pd
@@ -311,6 +345,7 @@ def write_data_card(out: Path, recipe: Recipe, manifest, failures, tasks) -> Pat
         f"(SHA-256 `{recipe.digest[:16]}...`), {boxes}, root seed {recipe.seed}, "
         f"on {_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}.",
         f"- Run function: `{simulator}`.",
+        *_numerics_lines(out, tasks),
         "- Run `i` draws its parameters and its simulation seed from child `i` of "
         f"`numpy.random.SeedSequence({recipe.seed}).spawn({recipe.n_runs})`; the seed of every run is in "
         "`manifest.csv`, so any run can be regenerated alone.",
@@ -392,6 +427,9 @@ def write_data_card(out: Path, recipe: Recipe, manifest, failures, tasks) -> Pat
         if len(manifest):
             lines += [f"(figure not drawn: {exc})", ""]
     lines += ["## Files and checks", "",
+              f"- **Dataset id `{_dataset_id(out)}`**: the SHA-256 of `SHA256SUMS` (every shard and the manifest). "
+              "Another build is this dataset exactly when its id is the same: `gearfaultgen verify DIR --against "
+              "ID`; the leaderboard names the id each row was scored on.",
               "- `shards/shard-*.h5`: `/signals`, `/labels`, `/run_id`, `/tachometer`, `/meta/*` (docs/architecture.md).",
               "- `manifest.csv`: one row per run; `SHA256SUMS`: `sha256sum -c SHA256SUMS` or `gearfaultgen verify DIR`.",
               "- `failures.csv`: runs that failed, with seed and error.", ""]

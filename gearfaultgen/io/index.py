@@ -555,7 +555,13 @@ class DatasetIndex:
                     "n_samples": n_samples,
                     "channel_names": [str(c) for c in names] if names is not None else
                     [f"ch{c}" for c in range(n_channels)],
-                    "simulator": _attr(f.attrs.get("simulator", ""))}
+                    "simulator": _attr(f.attrs.get("simulator", "")),
+                    "numerics": _numerics_record(_attr(f.attrs.get("numerics")))}
+
+    @property
+    def dataset_id(self) -> str | None:
+        """The dataset id users compare (``gearfaultgen verify DIR --against ID``): the generation id."""
+        return self.generation_id
 
     def verify(self, *, read_data: bool = False, hash_shards: bool = True) -> list[str]:
         """Problems with the folder (empty list = verified).
@@ -677,3 +683,14 @@ def verify_dataset(out_dir: str | Path, *, read_data: bool = False, hash_shards:
     except (ValueError, OSError) as exc:
         return [str(exc).splitlines()[0] if str(exc) else type(exc).__name__]
     return index.verify(read_data=read_data, hash_shards=hash_shards)
+
+
+def _numerics_record(value) -> dict[str, Any]:
+    """A shard's ``numerics`` attribute as a dict (``{"mode": "unrecorded"}`` for shards written before it)."""
+    if not value:
+        return {"mode": "unrecorded"}
+    try:
+        record = json.loads(value)
+    except (TypeError, ValueError):
+        return {"mode": "unreadable"}
+    return record if isinstance(record, dict) else {"mode": "unreadable"}

@@ -2,7 +2,6 @@
 end to end with the synthetic run function and records fault_type and severity; the old form is unchanged."""
 from __future__ import annotations
 
-import hashlib
 import json
 
 import numpy as np
@@ -63,26 +62,61 @@ def test_new_and_old_forms_give_the_same_crack_runs():
     assert [s.build_config(base) for s in so] == [s.build_config(base) for s in sn]
 
 
+# What the pre-registry code drew (commit 703dc3c): per recipe, the SHA-256 of its run table (ids, labels, seeds,
+# parameters) and of the synthetic signals of its first 6 runs. The signal digests depend on the numerics
+# (libm and NumPy's SIMD kernels round differently per CPU), so they were computed by that commit's code in a
+# process with portable numerics (gearfaultgen.numerics; `git worktree add /tmp/old 703dc3c`, then the script
+# below with PYTHONPATH=/tmp/old under `eval "$(gearfaultgen numerics --export)"`): the same bits on every
+# x86-64 CPU. The run-table digests are the ones pinned at that commit (exact arithmetic and libm's exp/log only).
+_PRE_REGISTRY = {"datasets/tiny.toml": ("d56b323980fc379b9d3088b371a4ca9db00839c4daa8059803e65ea6e8be2922",
+                                        "6e05245e81ecb8208b42057ad0c6ba2f0201b01bd57f58d055e64e0180ce3376"),
+                 "tests/datasets/data/default_v1.toml": (
+                     "64312c183af22b545ce97b756d61436c97c704d941098ef8f53f9b80841b2781",
+                     "378748a8b9207cbef43c587c0346667f77a2865ebdfd7bc419a91b3354eb94cf")}
+_DIGESTS = """
+import hashlib, json, sys
+import numpy as np
+from gearfaultgen.generation.recipe import load_recipe
+from gearfaultgen.generation.sampler import sample_scenarios
+from gearfaultgen.generation.synthetic import synthetic_run
+out = {}
+for path in sys.argv[1:]:
+    r = load_recipe(path)
+    specs = sample_scenarios(r)
+    rows = [[s.run_id, s.label, s.label_name, s.fault, s.seed,
+             [[k, repr(v)] for k, v in s.params if k not in ("fault_type", "severity")]] for s in specs]
+    hs = hashlib.sha256()
+    base = r.gearbox_config()
+    for s in specs[:6]:
+        hs.update(np.ascontiguousarray(synthetic_run(s, s.build_config(base)).signals).tobytes())
+    out[path] = [hashlib.sha256(json.dumps(rows).encode()).hexdigest(), hs.hexdigest(),
+                 sorted({dict(s.params)["fault_type"] for s in specs})]
+print(json.dumps(out))
+"""
+
+
 def test_shipped_recipes_draw_what_they_drew_before():
-    """Pinned on main before the registry (commit 703dc3c): runs, seeds, parameters (minus the new fault_type /
-    severity columns) and the synthetic signals of the first 6 runs of tiny and the former default (benchmark v1,
-    kept as tests/datasets/data/default_v1.toml) are unchanged."""
-    pins = {"datasets/tiny.toml": ("d56b323980fc379b9d3088b371a4ca9db00839c4daa8059803e65ea6e8be2922",
-                                   "488a74a10faf124fd23ee257f66b074ac2a687d59f5ac4c4ec025471f100a06a"),
-            "tests/datasets/data/default_v1.toml": ("64312c183af22b545ce97b756d61436c97c704d941098ef8f53f9b80841b2781",
-                                      "1d44dd2793612aa76bb42586bf1ddaf7e3de0b512a0aa5661b2bc0f0c3e63fb5")}
-    for path, (h_params, h_signals) in pins.items():
-        r = load_recipe(path)
-        specs = sample_scenarios(r)
-        rows = [[s.run_id, s.label, s.label_name, s.fault, s.seed,
-                 [[k, repr(v)] for k, v in s.params if k not in ("fault_type", "severity")]] for s in specs]
-        assert hashlib.sha256(json.dumps(rows).encode()).hexdigest() == h_params
-        hs = hashlib.sha256()
-        base = r.gearbox_config()
-        for s in specs[:6]:
-            hs.update(np.ascontiguousarray(synthetic_run(s, s.build_config(base)).signals).tobytes())
-        assert hs.hexdigest() == h_signals
-        assert all(dict(s.params)["fault_type"] in ("none", "crack") for s in specs)
+    """Runs, seeds, parameters (minus the new fault_type / severity columns) and the synthetic signals of the
+    first 6 runs of tiny and the former default (benchmark v1, kept as tests/datasets/data/default_v1.toml) are
+    what the pre-registry code drew, bit for bit, on any CPU (both computed with portable numerics)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from gearfaultgen.numerics import portable_environment, unsupported_reason
+
+    if unsupported_reason():
+        pytest.skip(unsupported_reason())
+    root = Path(__file__).resolve().parents[2]
+    env = portable_environment({**os.environ, "PYTHONPATH": str(root)})
+    proc = subprocess.run([sys.executable, "-c", _DIGESTS, *_PRE_REGISTRY], cwd=root, env=env, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout)
+    for path, (h_params, h_signals) in _PRE_REGISTRY.items():
+        assert got[path][:2] == [h_params, h_signals], path
+        assert set(got[path][2]) <= {"none", "crack"}
 
 
 @pytest.mark.parametrize("classes,match", [

@@ -83,11 +83,14 @@ def keep_thread_limits(monkeypatch):
 
 
 def test_custom_backend_byte_identical_to_default(tmp_path, keep_thread_limits):
-    """A Backend subclass passed to `generate` writes the same shard bytes as the default (loky, 2 workers)."""
+    """A Backend subclass passed to `generate` writes the same shard bytes as the default (loky, 2 workers).
+    Native numerics on both: the serial backend computes in this (pytest's) process, which was not started with
+    portable numerics; in portable mode it is refused (tests/datasets/test_portable_numerics.py)."""
     recipe = load_recipe(TINY)
-    ref = generate(recipe, tmp_path / "loky", jobs=2, run_fn=synthetic_run, progress=False, write_card=False)
+    ref = generate(recipe, tmp_path / "loky", jobs=2, run_fn=synthetic_run, progress=False, write_card=False,
+                   numerics="native")
     rep = generate(recipe, tmp_path / "serial", jobs=2, backend=SerialBackend, run_fn=synthetic_run,
-                   progress=False, write_card=False)
+                   progress=False, write_card=False, numerics="native")
     assert rep.n_stored == ref.n_stored == recipe.n_runs and rep.n_shards >= 4
     assert {s["pid"] for s in rep.shard_stats} == {os.getpid()}
     a, b = _shard_sums(tmp_path / "loky"), _shard_sums(tmp_path / "serial")

@@ -61,6 +61,7 @@ def _generate(recipe, out, **kw):
                 yield fn(task)
 
     kw.setdefault("run_fn", synthetic_run)
+    kw.setdefault("numerics", "native")  # in this process: it was not started with portable numerics
     return generate(recipe, out, jobs=1, backend=_InProcess, progress=False, write_card=False, **kw)
 
 
