@@ -1,18 +1,29 @@
 """What a dataset will cost before any run starts: disk, memory per worker and CPU time, with the caps that
 refuse a recipe a machine cannot hold.
 
-The estimates are upper bounds where it matters (disk) and rough where only the order of magnitude is useful
-(CPU time):
+Two disk numbers, both per run and for the dataset:
 
-- disk: per run ``samples * (4 * channels * (1 + store_clean) + 16)`` bytes, i.e. float32 signals (noise does
-  not compress) and the float64 tachometer (sun and carrier angles) as stored, without crediting compression,
-  plus 16 kB of metadata per shard;
-- memory per worker: a whole shard of runs in float64 (signals, clean signals, tachometer) plus its in-memory
-  HDF5 image, plus about 160 bytes per recorded sample for one run's dynamics and sensor arrays and a 300 MB
-  interpreter baseline (measured on ``paper-4p`` at 20.48 kHz: peak 243 MB for 1 s, 255 MB for 4 s);
-- CPU time per run: about 3 us per Newmark step for the 21 DOF of four planets, scaled with the DOF count, over
-  the recorded duration plus warm-up, plus 0.3 s per run for set-up and the transfer path (measured on
-  ``paper-4p``: 0.56 s for 1 s, 1.18 s for 4 s of signal at a 10 us step).
+- the **upper bound** ``bytes_per_run`` / ``dataset_bytes`` (the caps use it): ``samples * (4 * channels *
+  (1 + store_clean) + 16)`` bytes, i.e. float32 signals and the float64 tachometer (sun and carrier angles)
+  without crediting compression, plus 16 kB of metadata per shard;
+- the **expected size** ``expected_bytes_per_run`` / ``expected_dataset_bytes`` (the plan line prints it):
+  a probe shard written with the recipe's own filters, chunks, attributes and metadata columns, holding
+  Gaussian noise for the signals (noisy float32 compresses like noise: measured on ``default``, 588 kB for the
+  physics signals of a shard against 593 kB for noise of the same size) and a shaft angle with 0.2 % speed
+  ripple for the tachometer (1.46 MB for the physics tachometer of that shard, 1.45 MB for the probe), plus the
+  manifest and the data card (``README.md`` and ``spectra.png``, about 0.3 MB).
+
+Memory per worker: a whole shard of runs in float64 (signals, clean signals, tachometer) plus its in-memory
+HDF5 image, plus about 160 bytes per recorded sample for one run's dynamics and sensor arrays and a 300 MB
+interpreter baseline (measured on ``paper-4p`` at 20.48 kHz: peak 243 MB for 1 s, 255 MB for 4 s).
+
+CPU time (in the worker processes, what ``GenerationReport.shard_stats`` adds up): per run, about
+:data:`_STEP_SECONDS_21_DOF` per Newmark step for the 21 DOF of four planets, scaled with the DOF count, over the
+recorded duration plus warm-up, plus :data:`_RUN_OVERHEAD_S` for set-up and the transfer path; plus
+:data:`_WORKER_STARTUP_S` once per worker process (imports and numba's cached kernels; a cold numba cache
+compiles for 10-20 s instead). The constants are fitted to warm shards of ``tiny`` and ``default``
+(``scripts/bench_docs.py`` prints the fit: ``calibration``). They are a prior: :class:`EstimateTracker`
+replaces them by what the first shards cost (``generate`` prints "measured on the first shards: ...").
 
 Caps, all checked before the first run: the free space of the output folder's file system, ``max_bytes``
 (``--max-bytes``), the memory available to the workers, :data:`MAX_RUN_DURATION_S` per run (raise it with
@@ -29,15 +40,26 @@ from pathlib import Path
 from .._validation import ConfigError
 
 __all__ = ["MAX_RUNS", "MAX_RUN_DURATION_S", "Budget", "check_budget", "check_recipe_size", "estimate_budget",
-           "format_bytes", "parse_bytes"]
+           "format_bytes", "format_duration", "parse_bytes"]
 
 MAX_RUN_DURATION_S = 600.0  # ten minutes of signal per run: longer than any recording a rig campaign keeps
 MAX_RUNS = 1_000_000
 _SHARD_OVERHEAD_BYTES = 16_000
 _BASELINE_BYTES = 300e6
 _BYTES_PER_RECORDED_SAMPLE = 160.0
-_STEP_SECONDS_21_DOF = 3e-6
-_RUN_OVERHEAD_S = 0.3
+#: CPU seconds per Newmark step of the 21-DOF four-planet model, and per run for set-up and the transfer path:
+#: least-squares fit to warm shards of ``tiny`` (0.20 CPU-s per run: 0.3 s at a 10 us step, 10 kHz out) and
+#: ``default`` (0.51 CPU-s per run: 1.2 s at 10 us, 20 kHz out), portable numerics, 2-core AMD EPYC.
+_STEP_SECONDS_21_DOF = 3.4e-6
+_RUN_OVERHEAD_S = 0.1
+#: CPU seconds a worker process spends once, in its first shard, on imports and loading numba's cached kernels
+#: (measured 1.4-1.9 CPU-s; with a cold numba cache it compiles them: 14-16 CPU-s)
+_WORKER_STARTUP_S = 1.6
+#: the data card (``README.md`` with ``spectra.png``, measured 280-300 kB), ``recipe.json`` and ``SHA256SUMS``
+_CARD_BYTES = 300_000
+_MANIFEST_BYTES_PER_RUN = 500  # measured 410 (tiny) - 510 (default) bytes per manifest row
+_PROBE_VALUES = 1 << 18  # at most this many samples x runs in a compression probe (more: scaled linearly)
+_PROBE_RIPPLE = 0.002  # relative speed ripple of the probe tachometer (a float64 angle's low bytes do not repeat)
 
 
 @dataclass(frozen=True)
@@ -51,25 +73,57 @@ class Budget:
     dataset_bytes: int
     worker_memory_bytes: int
     cpu_seconds_per_run: float
+    #: expected shard bytes per run (compressed, from a probe shard), per shard on top of that, and the whole
+    #: folder (shards, manifest and data card); 0 when not estimated
+    expected_bytes_per_run: int = 0
+    expected_shard_overhead_bytes: int = 0
+    expected_dataset_bytes: int = 0
+    #: CPU seconds each worker process spends once (imports, numba's cached kernels)
+    startup_cpu_seconds: float = 0.0
 
     @property
     def cpu_seconds(self) -> float:
-        return self.cpu_seconds_per_run * self.n_runs
+        """CPU seconds of the runs on one worker (start-up included)."""
+        return self.cpu_seconds_on(1)
+
+    def workers(self, jobs: int) -> int:
+        return max(1, min(jobs, self.n_shards))
+
+    def cpu_seconds_on(self, jobs: int) -> float:
+        """CPU seconds in the workers with ``jobs`` of them: the runs plus each worker's start-up."""
+        return self.cpu_seconds_per_run * self.n_runs + self.startup_cpu_seconds * self.workers(jobs)
+
+    def expected_shard_bytes(self, runs: int) -> float:
+        """Expected size of a shard of ``runs`` runs."""
+        return self.expected_shard_overhead_bytes + runs * self.expected_bytes_per_run
 
     def describe(self, jobs: int = 1) -> str:
         """One line for the command line: disk, memory per worker, CPU time and the wall time on ``jobs``."""
-        wall = self.cpu_seconds / max(1, min(jobs, self.n_shards))
-        return (f"{self.n_runs} runs in {self.n_shards} shards: about {format_bytes(self.dataset_bytes)} on disk "
-                f"({format_bytes(self.bytes_per_run)} per run), {format_bytes(self.worker_memory_bytes)} per worker, "
-                f"{_duration(self.cpu_seconds)} CPU time (about {_duration(wall)} on {jobs} worker(s))")
+        cpu = self.cpu_seconds_on(jobs)
+        wall = cpu / self.workers(jobs)
+        disk = (f"about {format_bytes(self.expected_dataset_bytes)} on disk "
+                f"({format_bytes(self.expected_bytes_per_run)} per run; at most {format_bytes(self.dataset_bytes)} "
+                "uncompressed)" if self.expected_dataset_bytes else
+                f"at most {format_bytes(self.dataset_bytes)} on disk ({format_bytes(self.bytes_per_run)} per run)")
+        return (f"{self.n_runs} runs in {self.n_shards} shards: {disk}, {format_bytes(self.worker_memory_bytes)} "
+                f"per worker, about {format_duration(cpu)} CPU time in the workers (about {format_duration(wall)} "
+                f"on {jobs} worker(s)); measured on the first shards, then updated")
 
 
-def _duration(seconds: float) -> str:
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 7200:
-        return f"{seconds / 60:.0f} min"
-    return f"{seconds / 3600:.1f} h"
+def format_duration(seconds: float) -> str:
+    """``4.4 s``, ``42 s``, ``4 min 44 s``, ``2 h 05 min``.
+
+    >>> format_duration(4.42), format_duration(41.6), format_duration(284.4), format_duration(7512)
+    ('4.4 s', '42 s', '4 min 44 s', '2 h 05 min')
+    """
+    if seconds < 9.95:
+        return f"{max(0.0, seconds):.1f} s"
+    s = int(round(max(0.0, seconds)))
+    if s < 60:
+        return f"{s} s"
+    if s < 3600:
+        return f"{s // 60} min {s % 60} s"
+    return f"{s // 3600} h {(s % 3600) // 60:02d} min"
 
 
 def format_bytes(n: float) -> str:
@@ -121,8 +175,74 @@ def estimate_budget(recipe, n_channels: int, n_shards: int) -> Budget:
         steps = (run.duration_s + warmup) / cfg.solver.time_step_s
         cpus.append(steps * _STEP_SECONDS_21_DOF * 3 * (cfg.planets + 3) / 21 + _RUN_OVERHEAD_S)
     cpu = sum(cpus) / len(cpus)
+    expected_run, overhead = _probe_bytes(recipe, n_channels, n, max(1, per_shard)) if n_runs else (0.0, 0.0)
+    expected = (n_runs * expected_run + n_shards * overhead + n_runs * _MANIFEST_BYTES_PER_RUN + _CARD_BYTES)
     return Budget(n_runs=n_runs, n_shards=n_shards, samples_per_run=n, bytes_per_run=int(per_run),
-                  dataset_bytes=int(dataset), worker_memory_bytes=int(memory), cpu_seconds_per_run=float(cpu))
+                  dataset_bytes=int(dataset), worker_memory_bytes=int(memory), cpu_seconds_per_run=float(cpu),
+                  expected_bytes_per_run=int(round(expected_run)), expected_shard_overhead_bytes=int(round(overhead)),
+                  expected_dataset_bytes=int(round(expected)), startup_cpu_seconds=_WORKER_STARTUP_S)
+
+
+def _meta_columns(recipe) -> list[str]:
+    """The per-run metadata columns a shard of ``recipe`` stores (near enough for their size)."""
+    from .sampler import RECORDED
+
+    names = set(RECORDED) | set(recipe.parameters) | {k for c in recipe.classes for k in c.parameters}
+    names |= {"seed", "fault", "fault_type", "severity", "mesh_hz", "fault_period_s", "fault_period_samples",
+              "fault_periods_in_run", "clipped_fraction"}
+    if recipe.gearboxes:
+        names |= {"gearbox", "teeth_sun", "teeth_planet", "teeth_ring", "planets", "module_mm"}
+    return sorted(names)
+
+
+def _probe_bytes(recipe, n_channels: int, n_samples: int, runs: int) -> tuple[float, float]:
+    """(bytes per run, bytes per shard besides the runs) of shards of ``recipe``, from probe shards written with
+    its filters, chunks, attributes and metadata columns: Gaussian noise as the signals, a shaft angle with
+    speed ripple as the tachometer (see the module docstring). Probes hold at most :data:`_PROBE_VALUES` samples
+    x runs; longer runs are scaled linearly from a probe of whole chunks."""
+    import tempfile
+
+    import numpy as np
+
+    from ..io.shards import write_shard
+
+    run = recipe.run
+    chunk = max(1, int(run.chunk_samples))
+    n_probe = n_samples
+    if runs * n_samples > _PROBE_VALUES:
+        n_probe = min(n_samples, max(chunk, (_PROBE_VALUES // runs) // chunk * chunk))
+    rng = np.random.default_rng(0)
+    t = np.arange(n_probe) / run.fs_hz
+    tach = np.empty((runs, 2, n_probe))
+    for i in range(runs):  # 1000 rpm sun, carrier at 28 / 128 of it, a random start angle
+        w = 2 * np.pi * 1000.0 / 60.0
+        ripple = _PROBE_RIPPLE / (2 * np.pi * 2.0) * np.sin(2 * np.pi * 2.0 * t + rng.uniform(0, 2 * np.pi))
+        tach[i, 0] = rng.uniform(0, 400.0) + w * (t + ripple)
+        tach[i, 1] = tach[i, 0] * 28.0 / 128.0
+    meta = {}
+    for name in _meta_columns(recipe):
+        meta[name] = (["none"] * runs if name in ("fault", "fault_type", "crack_flank", "noise_model", "gearbox")
+                      else rng.standard_normal(runs).tolist())
+    attrs = {"fs_hz": float(run.fs_hz), "recipe": recipe.to_json(), "recipe_sha256": recipe.digest,
+             "package_version": "0.0.0", "channel_names": [f"accel_{i}" for i in range(n_channels)],
+             "class_names": list(recipe.class_names), "simulator": "gearfaultgen.generation.runner.simulate_run",
+             "dataset_name": recipe.name, "shard_index": 0, "expected_run_ids": list(range(runs)),
+             "numerics": "x" * 200}
+
+    def size(n: int, with_runs: bool) -> int:
+        sig = rng.standard_normal((runs, n_channels, n)).astype(np.float32)
+        clean = rng.standard_normal((runs, n_channels, n)).astype(np.float32) if run.store_clean else None
+        with tempfile.TemporaryDirectory(prefix="gearfaultgen-probe-") as tmp:
+            path = write_shard(Path(tmp) / "probe.h5", signals=sig if with_runs else sig[:, :, :1],
+                               labels=[0] * runs, run_ids=list(range(runs)),
+                               tachometer=tach[:, :, :n] if with_runs else tach[:, :, :1], meta=meta, attrs=attrs,
+                               clean=None if clean is None else (clean if with_runs else clean[:, :, :1]),
+                               compression=run.compression, chunk_samples=run.chunk_samples)
+            return path.stat().st_size
+
+    full, empty = size(n_probe, True), size(1, False)
+    per_run = max(0.0, full - empty) / runs * (n_samples / n_probe)
+    return per_run, float(empty)
 
 
 def _available_memory_bytes() -> float | None:

@@ -25,3 +25,7 @@ class GenerationReport:
     rebuilt_shards: list[dict[str, Any]] = field(default_factory=list)
     #: the estimated cost checked before the first run (:class:`~gearfaultgen.generation.budget.Budget`)
     budget: Any = None
+    #: the estimates against what was spent: ``{"plan": ..., "measured": ..., "spent": ...}``
+    #: (:meth:`~gearfaultgen.generation.progress.EstimateTracker.record`; ``measured`` is what was printed as
+    #: "measured on the first shards", None when no shard was made)
+    estimates: dict[str, Any] = field(default_factory=dict)

@@ -41,6 +41,7 @@ from .._validation import ConfigError, SimulationError, check_integer
 from ..io.atomic import atomic_write_text
 from .backends import THREAD_ENV, Backend, get_backend
 from .budget import MAX_RUN_DURATION_S, check_budget, check_recipe_size, estimate_budget, parse_bytes
+from .progress import EstimateTracker
 from .recipe import Recipe, load_recipe
 from .report import GenerationReport
 from .sampler import RunSpec, derived_quantities, sample_scenarios
@@ -462,8 +463,10 @@ def generate(recipe: Recipe | str | Path, out_dir: str | Path, *, jobs: int = 2,
             tqdm.write(f"plan: {budget.describe(jobs)}", file=sys.stderr)
             for r in rebuilt:
                 tqdm.write(f"{r['shard']}: rebuilt ({r['reason']})", file=sys.stderr)
-        bar = tqdm(total=len(specs), initial=sum(len(t.specs) for t in done), unit="run",
-                   desc=f"generate {recipe.name}", disable=not progress, dynamic_ncols=True, smoothing=0.1)
+        # the bar's ETA and the estimate measured on the first shards (.progress)
+        tracker = EstimateTracker(budget, jobs, {t.index: len(t.specs) for t in todo}, out, kept=[t.name for t in done])
+        bar = tracker.bar(tqdm, total=len(specs), initial=sum(len(t.specs) for t in done), unit="run",
+                          desc=f"generate {recipe.name}", disable=not progress, dynamic_ncols=True)
         try:
             if todo:
                 by_index = {t.index: t for t in todo}
@@ -471,10 +474,15 @@ def generate(recipe: Recipe | str | Path, out_dir: str | Path, *, jobs: int = 2,
                     for res in executor.map_unordered(functools.partial(_make_shard, run_fn=run_fn, parent_pid=os.getpid(),
                                                                         out_dir=str(out)), todo):
                         stats.append({k: v for k, v in res.items() if k != "failures"})
+                        measured = tracker.add(res)
                         bar.update(len(by_index[res["index"]].specs))
+                        if measured and progress:
+                            tqdm.write(measured, file=sys.stderr)
                         if res["failures"]:
                             bar.write(f"{res['shard']}: {len(res['failures'])} run(s) failed "
                                       f"(first: {res['failures'][0]['error']})")
+                if progress:
+                    tqdm.write(tracker.summary_line(), file=sys.stderr)
         finally:
             bar.close()
             # after an interruption or an error the workers are gone (the pool was closed above): remove what
@@ -489,6 +497,7 @@ def generate(recipe: Recipe | str | Path, out_dir: str | Path, *, jobs: int = 2,
     report.n_resumed_shards = len(done)
     report.rebuilt_shards = rebuilt
     report.budget = budget
+    report.estimates = tracker.record()
     report.shard_stats = sorted(stats, key=lambda d: d["index"])
     report.seconds = time.perf_counter() - t0
     if report.n_stored == 0:
