@@ -193,46 +193,65 @@ def _empty_split_message(cfg: dict, split: str, train_runs) -> str:
             f"protocols with training and test runs: {', '.join(usable) if usable else 'none'}")
 
 
+def _model_defaults(key: str, what: str) -> str:
+    """``what`` with each model's default of hyper-parameter ``key`` (``baselines.MODELS[...].defaults``)."""
+    values = [f"{name} {_default_text(cls.defaults[key])}" for name, cls in sorted(MODELS.items())
+              if key in cls.defaults]
+    return f"{what} (default: {', '.join(values)})" if values else what
+
+
+def _default_text(value) -> str:
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m baselines.train", description=__doc__.splitlines()[0])
     p.add_argument("--dataset", required=True, help="dataset directory (manifest.csv, shards/)")
     p.add_argument("--model", required=True, choices=sorted(MODELS))
     p.add_argument("--protocol", default="split", help="manifest split column (default: split)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the model initialisation and data order (default: 0)")
     p.add_argument("--out", default=None, help="run folder (default: runs/<model>_<protocol>_seed<S>)")
-    p.add_argument("--window", type=int, default=2048)
-    p.add_argument("--hop", type=int, default=None, help="default: the window (no overlap)")
+    p.add_argument("--window", type=int, default=2048, help="window length in samples (default: 2048)")
+    p.add_argument("--hop", type=int, default=None, help="hop between windows (default: the window, no overlap)")
     p.add_argument("--train-hop", type=int, default=None,
                    help="hop of the training windows only (overlap as augmentation inside training runs; "
                         "val/test keep --hop). Default: --hop")
     p.add_argument("--channels", default=None, help="comma-separated channel indices or names (default: all)")
     p.add_argument("--eval-dataset", default=None,
                    help="also evaluate on this dataset (sim-to-real: e.g. one made by `gearfaultgen import`); its "
-                        "class names must be classes of --dataset, same sample rate and channel count")
+                        "class names must be classes of --dataset, same sample rate and channel count (default: "
+                        "none)")
     p.add_argument("--eval-split", default=None, choices=EVAL_SPLITS,
                    help="split of the eval dataset (protocol `split`); default test (all runs of an import "
                         "without --split); all: every split")
-    p.add_argument("--tag", default="", help="label kept in result.json (e.g. an experiment name)")
-    p.add_argument("--results", default=None, help="copy result.json here (e.g. baselines/results)")
+    p.add_argument("--tag", default="", help="label kept in result.json (e.g. an experiment name; default: none)")
+    p.add_argument("--results", default=None,
+                   help="copy result.json here (e.g. baselines/results; default: not copied)")
     p.add_argument("--threads", type=int, default=None,
                    help="torch intra-op threads (default 1: results are reproducible for a seed only with the same "
                         "thread count, which config.json records)")
     p.add_argument("--force", action="store_true", help="retrain even if the run folder is DONE")
     p.add_argument("--traceback", action="store_true", help="show the traceback of an error, not one line")
-    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True)
-    g = p.add_argument_group("hyper-parameters (only those the model takes; see baselines/models)")
-    g.add_argument("--epochs", type=int)
-    g.add_argument("--batch-size", type=int)
-    g.add_argument("--lr", type=float)
-    g.add_argument("--weight-decay", type=float)
-    g.add_argument("--num-workers", type=int)
-    g.add_argument("--l2", type=float)
-    g.add_argument("--max-iter", type=int)
-    g.add_argument("--balanced-sampling", action=argparse.BooleanOptionalAction, default=None)
-    g.add_argument("--samples-per-rev", type=int, help="order-domain models: angle samples per input revolution")
-    g.add_argument("--n-revs", type=int, help="order-domain models: input revolutions per order window")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True, help="progress bars (default: on)")
+    g = p.add_argument_group("hyper-parameters (only those the model takes; see baselines/models); defaults per model")
+    g.add_argument("--epochs", type=int, help=_model_defaults("epochs", "training epochs"))
+    g.add_argument("--batch-size", type=int, help=_model_defaults("batch_size", "windows per batch"))
+    g.add_argument("--lr", type=float, help=_model_defaults("lr", "learning rate"))
+    g.add_argument("--weight-decay", type=float, help=_model_defaults("weight_decay", "weight decay"))
+    g.add_argument("--num-workers", type=int, help=_model_defaults("num_workers", "DataLoader worker processes"))
+    g.add_argument("--l2", type=float, help=_model_defaults("l2", "L2 penalty of the logistic regression"))
+    g.add_argument("--max-iter", type=int, help=_model_defaults("max_iter", "L-BFGS iterations"))
+    g.add_argument("--balanced-sampling", action=argparse.BooleanOptionalAction, default=None,
+                   help=_model_defaults("balanced_sampling", "draw training windows class-balanced"))
+    g.add_argument("--samples-per-rev", type=int,
+                   help=_model_defaults("samples_per_rev", "order-domain models: angle samples per input revolution"))
+    g.add_argument("--n-revs", type=int,
+                   help=_model_defaults("n_revs", "order-domain models: input revolutions per order window"))
     g.add_argument("--pad", action=argparse.BooleanOptionalAction, default=None,
-                   help="order-domain models: zero-pad a window spanning fewer than --n-revs revolutions")
+                   help=_model_defaults("pad", "order-domain models: zero-pad a window spanning fewer than --n-revs "
+                                               "revolutions"))
     return p
 
 
