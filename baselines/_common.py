@@ -100,9 +100,18 @@ def predictions_frame(ds, proba: np.ndarray):
 
 
 def dataset_identity(root) -> dict:
-    """Name, manifest SHA-256 (first 12 hex digits) and run count of a dataset directory."""
+    """Name, manifest SHA-256 (first 12 hex digits), run count, dataset id (the generation id: SHA-256 of
+    ``SHA256SUMS``, what ``gearfaultgen verify DIR --against ID`` compares; None without one) and numerics mode
+    of a dataset directory."""
     root = Path(root)
     data = (root / "manifest.csv").read_bytes()
+    dataset_id = numerics = None
+    try:
+        from gearfaultgen.io.manifest import generation_id, read_sha256sums
+
+        dataset_id = generation_id(read_sha256sums(root / "SHA256SUMS"))
+    except (OSError, ValueError):  # no SHA256SUMS (an unfinished or imported folder): no id
+        pass
     n_runs = max(0, data.count(b"\n") - 1)
     recipe = None
     try:
@@ -113,10 +122,12 @@ def dataset_identity(root) -> dict:
             r = f.attrs.get("recipe")
             r = json.loads(r) if isinstance(r, (str, bytes)) else None
             recipe = r.get("name") if isinstance(r, dict) else None
+            record = f.attrs.get("numerics")
+            numerics = json.loads(record).get("mode") if isinstance(record, (str, bytes)) else "unrecorded"
     except Exception:  # identity is informative only
         pass
     return {"name": recipe or root.name, "manifest_sha256": hashlib.sha256(data).hexdigest()[:12],
-            "n_runs": n_runs}
+            "n_runs": n_runs, "dataset_id": dataset_id, "numerics": numerics}
 
 
 def write_json(path, obj) -> None:

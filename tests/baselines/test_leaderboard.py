@@ -34,11 +34,38 @@ def test_mean_and_sample_std_over_seeds(tmp_path):
     for s, a in enumerate((0.5, 0.6, 0.7)):
         (res / f"w{s}.json").write_text(json.dumps(_result("wdcnn", s, a, a / 2)))
     (res / "m0.json").write_text(json.dumps(_result("majority", 0, 0.4, 0.2)))
-    text = _load("make_leaderboard").build(res)
+    text = _load("make_leaderboard").build(res, all_datasets=True)
     row = next(line for line in text.splitlines() if line.startswith("| wdcnn |"))
     assert "| 0,1,2 | 0.600 ± 0.100 | 0.300 ± 0.050 |" in row
     assert "| majority (< 3 seeds) | 0 | 0.400 | 0.200 |" in text
     assert "< 0 dB" in text
+
+
+def test_only_results_on_a_reference_build_are_listed(tmp_path):
+    """A result is ranked when its dataset's name and dataset id are a shipped recipe's reference build; results on
+    another build of it (another id), without an id (scored before ids) or on a private dataset are counted in
+    'Not listed' only, and --all-datasets lists them all."""
+    ref_id = "ab" * 32
+    res = tmp_path / "results"
+    res.mkdir()
+    rows = {"ref": ("hand", ref_id, 0.9), "other": ("hand", "cd" * 32, 0.5), "old": ("hand", None, 0.4),
+            "private": ("mine", ref_id, 0.3)}
+    for name, (ds_name, ident, acc) in rows.items():
+        r = _result("features_lr", 0, acc, acc)
+        r["dataset"] = {"name": ds_name, "manifest_sha256": "abc", "n_runs": 9, "dataset_id": ident}
+        (res / f"{name}.json").write_text(json.dumps(r))
+    lb = _load("make_leaderboard")
+    text = lb.build(res, references={"hand": {"dataset_id": ref_id}})
+    ranked = [line for line in text.splitlines() if line.startswith("| features_lr (< 3 seeds) | 0 |")]
+    assert len(ranked) == 1 and "| 0.900 | 0.900 |" in ranked[0]
+    assert f"## hand (dataset id {ref_id[:12]}, 9 runs)" in text
+    assert "3 results in `results/` were scored on builds that are not" in text
+    assert f"- hand: dataset id {'cd' * 6}, not the reference {ref_id[:12]}: 1" in text
+    assert f"- hand: manifest abc, not the reference {ref_id[:12]}: 1" in text
+    assert "- mine: not a shipped recipe: 1" in text
+    everything = lb.build(res, references={"hand": {"dataset_id": ref_id}}, all_datasets=True)
+    assert len([line for line in everything.splitlines() if line.startswith("| features_lr (< 3 seeds) | 0 |")]) == 4
+    assert "## Not listed" not in everything
 
 
 def test_imbalance_run_selection(tmp_path):

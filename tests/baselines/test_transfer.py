@@ -107,7 +107,7 @@ def test_train_on_simulation_evaluate_on_measurement(sim, measured, tmp_path, ca
         import make_leaderboard
     finally:
         sys.path.remove(str(REPO / "scripts"))
-    text = make_leaderboard.build(results)
+    text = make_leaderboard.build(results, all_datasets=True)  # a private dataset: not a shipped recipe
     assert "## Transfer (train on simulation, test on measurement)" in text
     row = next(line for line in text.splitlines() if line.startswith("| features_lr") and "rig" in line)
     assert "tiny" in row and f"{t['macro_f1']:.3f}" in row
@@ -191,17 +191,17 @@ def test_leaderboard_lists_transfer_results_in_their_own_section_only(tmp_path):
     plain.mkdir()
     (plain / "a.json").write_text(json.dumps(result(0)))
     heading = "## Transfer (train on simulation, test on measurement)"
-    before = lb.build(plain)
+    before = lb.build(plain, all_datasets=True)
     tables, empty = before.split(heading)
     assert "No results yet" in empty and "| features_lr" not in empty  # the section says how to add results
     for s, v in enumerate((0.5, 0.6, 0.7)):
         (plain / f"t{s}.json").write_text(json.dumps(result(s, v)))
-    after = lb.build(plain)
+    after = lb.build(plain, all_datasets=True)
     assert after.startswith(tables + heading)  # the existing tables are unchanged
     section = after[len(tables):]
     assert section.startswith(heading)
     (row,) = [line for line in section.splitlines() if line.startswith("| features_lr")]
-    assert "| hand (abc) |" in row and "| rig (def, 4 runs) | test | 0,1,2 | 0.600 ± 0.100 |" in row
+    assert "| hand (manifest abc) |" in row and "| rig (def, 4 runs) | test | 0,1,2 | 0.600 ± 0.100 |" in row
     assert row.endswith("| 8 (4) | b |")
 
 
