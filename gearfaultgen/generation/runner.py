@@ -39,7 +39,7 @@ import numpy as np
 
 from .._validation import ConfigError, SimulationError, check_integer
 from ..io.atomic import atomic_write_text
-from .backends import THREAD_ENV, Backend, get_backend
+from .backends import THREAD_ENV, Backend, LokyBackend, get_backend
 from .budget import MAX_RUN_DURATION_S, check_budget, check_recipe_size, estimate_budget, parse_bytes
 from .progress import EstimateTracker
 from .recipe import Recipe, load_recipe
@@ -100,6 +100,7 @@ class ShardTask:
     chunk_samples: int
     store_clean: bool
     gearboxes: Mapping[str, GearboxConfig] = field(default_factory=dict)
+    numerics: str = "native"
 
     @property
     def run_ids(self) -> tuple[int, ...]:
@@ -153,8 +154,9 @@ def _check_sensor_positions(cfg, specs: list[RunSpec]) -> None:
                 raise ConfigError(f"run {spec.run_id}: {exc}") from None
 
 
-def plan_shards(recipe: Recipe, specs: list[RunSpec], simulator: str) -> list[ShardTask]:
-    """Group run specs into shard tasks of ``recipe.run.runs_per_shard`` consecutive run ids."""
+def plan_shards(recipe: Recipe, specs: list[RunSpec], simulator: str, numerics: str = "native") -> list[ShardTask]:
+    """Group run specs into shard tasks of ``recipe.run.runs_per_shard`` consecutive run ids (``numerics``: the
+    mode every worker must run, :mod:`gearfaultgen.numerics`)."""
     cfg = recipe.gearbox_config()
     n_samples = int(round(recipe.run.duration_s * recipe.run.fs_hz))
     n_channels = len(cfg.sensor.angles_rad)
@@ -176,7 +178,7 @@ def plan_shards(recipe: Recipe, specs: list[RunSpec], simulator: str) -> list[Sh
         k = i // per
         tasks.append(ShardTask(k, f"shards/shard-{k:05d}.h5", tuple(specs[i:i + per]), cfg,
                                {**attrs, "shard_index": k}, n_samples, n_channels, recipe.run.compression,
-                               recipe.run.chunk_samples, recipe.run.store_clean, dict(recipe.gearboxes)))
+                               recipe.run.chunk_samples, recipe.run.store_clean, dict(recipe.gearboxes), numerics))
     return tasks
 
 
@@ -206,10 +208,19 @@ def _check_output(out: RunOutput, task: ShardTask) -> RunOutput:
     return RunOutput(sig, tach, out.fs_hz, clean, dict(out.info) if out.info else None)
 
 
+def _worker_numerics(task: ShardTask) -> str:
+    """This worker's numerics record (:meth:`gearfaultgen.numerics.NumericsState.record`); portable numerics
+    asked but not in force here (a remote Dask worker started without them, say) stops the generation."""
+    from ..numerics import require
+
+    return require(task.numerics, f"the worker {socket.gethostname()}:{os.getpid()}").record()
+
+
 def _make_shard(task: ShardTask, run_fn: Callable, out_dir: str, parent_pid: int | None = None) -> dict[str, Any]:
     """Worker body: simulate the task's runs, write the shard atomically, return a summary."""
     if os.getpid() != parent_pid:  # a worker process; run in the caller's own process (one job), leave its threads
         _limit_threads()
+    numerics = _worker_numerics(task)
     from ..io.shards import write_shard
 
     t0, c0 = time.perf_counter(), time.process_time()
@@ -234,7 +245,7 @@ def _make_shard(task: ShardTask, run_fn: Callable, out_dir: str, parent_pid: int
         meta[name] = [(o.info or {}).get(name, s.param_dict.get(name, d.get(name, float("nan")))) for s, o, d in ok]
     write_shard(Path(out_dir) / task.name, signals=signals, labels=[s.label for s, _, _ in ok],
                 run_ids=[s.run_id for s, _, _ in ok], tachometer=tach, meta=meta,
-                attrs={**task.attrs, "expected_run_ids": list(task.run_ids)}, clean=clean,
+                attrs={**task.attrs, "expected_run_ids": list(task.run_ids), "numerics": numerics}, clean=clean,
                 compression=task.compression, chunk_samples=task.chunk_samples, failures=failures)
     return {"index": task.index, "shard": task.name, "n_ok": len(ok), "failures": failures,
             "seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0, "pid": os.getpid(),
@@ -250,6 +261,26 @@ def _peak_rss_mb() -> float:
 
 
 # ----------------------------------------------------------------------------- output folder
+def _portable_call(fn, *args, workers: int):
+    from ..numerics import call_portable
+
+    return call_portable(fn, args, workers=workers)
+
+
+def _set_worker_numerics(executor: Backend, numerics: str) -> None:
+    """Have ``executor`` start its workers with portable numerics when asked and this process lacks them."""
+    from ..numerics import check_mode, current_state, portable_variables
+
+    check_mode("numerics", numerics)
+    if numerics != "portable" or current_state().mode == "portable":
+        return  # native, or workers inherit this process's portable environment
+    if not executor.starts_processes:
+        raise ConfigError(f"the backend {executor.name or type(executor).__name__!r} runs the shards in this "
+                          f"process, whose numerics are native ({'; '.join(current_state().problems)}); start "
+                          "Python with the variables of `gearfaultgen numerics --export`, or pass `numerics=\"native\"`")
+    executor.worker_env = portable_variables()
+
+
 def _pid_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -373,7 +404,7 @@ def generate(recipe: Recipe | str | Path, out_dir: str | Path, *, jobs: int = 2,
              backend: str | type[Backend] = "loky",
              scheduler: str | None = None, overwrite: bool = False, run_fn: Callable | None = None,
              progress: bool = True, write_card: bool = True, max_bytes: int | str | None = None,
-             max_run_duration_s: float = MAX_RUN_DURATION_S) -> GenerationReport:
+             max_run_duration_s: float = MAX_RUN_DURATION_S, numerics: str = "portable") -> GenerationReport:
     """Build (or resume) the dataset of ``recipe`` in ``out_dir``.
 
     Parameters
@@ -405,6 +436,11 @@ def generate(recipe: Recipe | str | Path, out_dir: str | Path, *, jobs: int = 2,
         always a cap (:mod:`.budget`).
     max_run_duration_s : float
         Refuse runs longer than this (default :data:`.budget.MAX_RUN_DURATION_S`).
+    numerics : {"portable", "native"}
+        ``"portable"`` (default): every run is computed in a process started with portable numerics
+        (:mod:`gearfaultgen.numerics`: the same bits on every x86-64 CPU from x86-64-v2 up), also for one job;
+        ``"native"``: this CPU's fastest kernels, in this process for one job (bits may differ on another CPU).
+        Each shard records the mode, level and library versions (attribute ``numerics``).
 
     Returns
     -------
@@ -417,12 +453,17 @@ def generate(recipe: Recipe | str | Path, out_dir: str | Path, *, jobs: int = 2,
         recipe = load_recipe(recipe)
     jobs = check_integer("jobs", jobs, minimum=1)
     executor = get_backend(backend)(jobs, scheduler)  # checks its arguments; starts nothing yet
+    _set_worker_numerics(executor, numerics)
     run_fn = simulate_run if run_fn is None else run_fn
     simulator = _qualified_name(run_fn)
     check_recipe_size(recipe, max_run_duration_s=max_run_duration_s)  # before drawing a billion scenarios
     limit = None if max_bytes is None else parse_bytes(max_bytes)
-    specs = sample_scenarios(recipe)  # validates every run's config before anything starts
-    tasks = plan_shards(recipe, specs, simulator)
+    # validates every run's config before anything starts; drawn with the workers' numerics (libm's exp and log
+    # of the log-uniform and normal draws are CPU variants too)
+    workers = min(jobs, max(1, math.ceil(recipe.n_runs / recipe.run.runs_per_shard)))  # the pool the shards use
+    specs = (sample_scenarios(recipe) if executor.worker_env is None else
+             _portable_call(sample_scenarios, recipe, workers=workers if isinstance(executor, LokyBackend) else 1))
+    tasks = plan_shards(recipe, specs, simulator, numerics)
     budget = estimate_budget(recipe, tasks[0].n_channels if tasks else 1, len(tasks))
 
     out = Path(out_dir)
