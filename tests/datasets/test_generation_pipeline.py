@@ -187,12 +187,27 @@ def test_inspect_cli(built, tmp_path):
 
 
 @pytest.mark.slow
-def test_dask_scheduler_address(built, tmp_path):
-    """--backend dask --scheduler ADDR: the same code on an existing cluster (here a LocalCluster we start)."""
+def test_dask_scheduler_address(built, tmp_path, monkeypatch):
+    """--backend dask --scheduler ADDR: the same code on an existing cluster (here a LocalCluster we start). Its
+    workers are the cluster owner's: started without portable numerics they are refused (one line saying how to
+    start them), started with them (`eval "$(gearfaultgen numerics --export)"`) they write the same shards."""
     distributed = pytest.importorskip("dask.distributed")
+    from gearfaultgen._validation import ConfigError
+    from gearfaultgen.numerics import portable_variables
+
     recipe, out1, _, _, _ = built
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
+        with pytest.raises(ConfigError, match=r"the worker .* does not run portable numerics .*gearfaultgen "
+                                              r"numerics --export"):
+            generate(recipe, tmp_path / "native", jobs=1, backend="dask", scheduler=cluster.scheduler_address,
+                     run_fn=synthetic_run, progress=False, write_card=False)
+    with monkeypatch.context() as env:  # the worker processes start now, with these variables
+        for key, value in portable_variables().items():
+            env.setenv(key, value)
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                           dashboard_address=None)
+    with cluster:
         generate(recipe, tmp_path / "remote", jobs=2, backend="dask", scheduler=cluster.scheduler_address,
                  run_fn=synthetic_run, progress=False, write_card=False)
     a, b = _all_signals(out1), _all_signals(tmp_path / "remote")
