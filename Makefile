@@ -9,11 +9,12 @@ RECIPE ?= datasets/default.toml
 OUT ?= datasets/default
 JOBS ?= 2
 
-.PHONY: install test test-fast test-oldest dataset dataset-tiny bench lint figures golden-update leaderboard clean help
+.PHONY: install test test-fast test-lowered test-oldest dataset dataset-tiny bench lint figures golden-update leaderboard clean help
 
 help:
 	@echo "make dataset   build the default dataset ($(RECIPE) -> $(OUT))"
 	@echo "make test      run the test suite"
+	@echo "make test-lowered  the numeric tiers again with lowered numerics (as on an older CPU)"
 	@echo "make test-oldest  the fast tests on Python 3.10, the oldest supported (without torch)"
 	@echo "make bench     run the benchmarks (scripts/bench_*.py)"
 	@echo "make figures   render the figures (scripts/reproduce_paper.py and others)"
@@ -35,10 +36,20 @@ test: install
 test-fast: install
 	$(PY) -m pytest -q -m "not slow and not literature" tests
 
+# The numeric tiers (unit, golden, literature) a second time as on an older CPU: last bits of floating-point
+# results differ between CPUs, and every tolerance there must hold on any of them (tests/golden/test_golden.py
+# gives the measured spreads, scripts/golden_spread.py measures them). scripts/run_lowered.py starts pytest with
+# gearfaultgen's portable numerics (gearfaultgen.numerics: NumPy's SIMD dispatch at its x86-64-v2 baseline,
+# OpenBLAS Nehalem kernels, glibc libm without AVX/FMA variants, numba for x86-64-v2) after checking that they took
+# effect. 2 min 39 s wall on a 2-core AVX2 machine (2026-12-22), the slow tests included.
+test-lowered: install
+	$(PY) scripts/run_lowered.py -q tests/unit tests/golden tests/literature
+
 # The fast tests on the oldest Python that pyproject.toml allows (3.10), in their own venv without torch (no
 # local CPU wheel of torch exists for it; the torch loader and baseline tests are then not collected). The
 # golden tier is left out there: its reference outputs and tolerances belong to the main environment's NumPy
-# and SciPy (3.10 gets older releases, and the light-load paper-4p run, with contact loss, moves by 0.5 %).
+# and SciPy (3.10 gets older releases, which may change algorithms, not only last bits; the CPU's last bits
+# are covered by `make test-lowered`).
 OLDEST_PYTHON ?= $(shell for p in $${PYENV_ROOT:-$$HOME/.pyenv}/versions/3.10*/bin/python3.10 $$(command -v python3.10); do \
 	"$$p" -c "import sys" >/dev/null 2>&1 && echo "$$p" && break; done)
 OLDEST_VENV := .venv-py310
