@@ -51,12 +51,15 @@ FLOOR_STEPS = 3
 
 @dataclass
 class Recording:
-    """One channel of a measured record and its carrier angle."""
+    """One channel of a measured record and its carrier angle; ``speed_rpm`` / ``load_nm`` the operating point its
+    import stated (manifest ``input_speed_rpm`` / ``load_torque_nm``; None: not stated)."""
 
     x: np.ndarray
     fs_hz: float
     carrier_angle_rad: np.ndarray
     source: str = ""
+    speed_rpm: float | None = None
+    load_nm: float | None = None
 
     @property
     def duration_s(self) -> float:
@@ -67,7 +70,9 @@ def load_recording(path, *, run: int | None = None, channel: int = 0, ratio: flo
     """A run of a dataset folder (measured or simulated; ``run`` = run id, default the first) or a shard file.
 
     The carrier angle is the tachometer's row 1; when only row 0 (the input shaft) is known it is divided by
-    ``ratio`` (input turns per carrier turn, from the config). No tachometer: a :class:`ConfigError`.
+    ``ratio`` (input turns per carrier turn, from the config). No tachometer: a :class:`ConfigError`. The
+    operating point is the run's ``input_speed_rpm`` and ``load_torque_nm`` (manifest row, or the shard's
+    ``/meta``), None where not stated (NaN).
     """
     from pathlib import Path
 
@@ -83,11 +88,16 @@ def load_recording(path, *, run: int | None = None, channel: int = 0, ratio: flo
                                   f"{m['run_id'].max()})")
             row = row.iloc[0]
         shard, i = path / row["shard"], int(row["row"])
+        point = (row.get("input_speed_rpm"), row.get("load_torque_nm"))
     elif path.is_file():
         shard, i = path, 0
+        point = None
     else:
         raise FileNotFoundError(f"{path}: no such dataset folder or shard")
     d = read_shard(shard)
+    if point is None:
+        point = tuple(d.meta[k][i] if k in d.meta else None for k in ("input_speed_rpm", "load_torque_nm"))
+    speed, load = (_stated(v) for v in point)
     if not 0 <= channel < d.signals.shape[1]:
         raise ConfigError(f"{shard}: channel {channel} out of range ({d.signals.shape[1]} channels)")
     x = d.signals[i, channel].astype(np.float64)
@@ -99,7 +109,15 @@ def load_recording(path, *, run: int | None = None, channel: int = 0, ratio: flo
         else:
             raise ConfigError(f"{shard}: the recording has no tachometer angles; calibration needs the carrier "
                               "angle: import it with --tacho-channel C (and --gearbox CONFIG or --ratio R)")
-    return Recording(x, float(d.attrs["fs_hz"]), np.asarray(carrier, dtype=float), str(shard))
+    return Recording(x, float(d.attrs["fs_hz"]), np.asarray(carrier, dtype=float), str(shard), speed, load)
+
+
+def _stated(v) -> float | None:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
 
 
 @dataclass
@@ -195,13 +213,15 @@ def calibrate(config, recording: Recording, *, grades: tuple[int, ...] | None = 
     _, p_meas = _band_powers(f_meas)
     duration = min(recording.duration_s, revolutions / carrier_hz)
     n_sims = 0
+    clipped = 0.0
 
     def ensemble(cfg) -> tuple[np.ndarray, float, OrderSpectrum]:
-        nonlocal n_sims
+        nonlocal n_sims, clipped
         powers, floors, spec = [], [], None
         for k in range(seeds):
             r = simulate(cfg, seed=seed + k, duration_s=duration, store_states=False)
             n_sims += 1
+            clipped = max(clipped, float(r.sensor.clipped_fraction))
             f, spec = features(r.sensor.acceleration[channel], r.sensor.fs_hz, r.sensor.carrier_angle_rad)
             powers.append(_band_powers(f)[1])
             floors.append(f.floor_rms ** 2)
@@ -261,6 +281,10 @@ def calibrate(config, recording: Recording, *, grades: tuple[int, ...] | None = 
     else:
         not_identified[floor_key] = (f"the recording's floor is within {FLOOR_MARGIN_DB:g} dB of the simulated "
                                      "gearbox floor: no background needed")
+    if clipped > 0:
+        notes.append(f"the simulated ADC clipped up to {100 * clipped:.3g} % of a run's samples, which distorts the "
+                     "simulated spectra: lower sensor.sensitivity_mv_per_g (the rig's accelerometer) or raise "
+                     "sensor.adc.range_v in the config")
     calibrated = config.with_overrides(overrides)
     # the match of the calibrated config, from the ensemble already run (the floor adds in power)
     floor_final = floor_sim

@@ -32,6 +32,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "verify": ("gearfaultgen.cli.verify", "verify a dataset's shard checksums"),
     "inspect": ("gearfaultgen.cli.inspect_dataset", "summary table of a generated dataset"),
     "import": ("gearfaultgen.cli.import_data", "import measured recordings as a dataset"),
+    "export": ("gearfaultgen.cli.export", "export simulated runs as recordings (CSV, WAV, MAT) for `import`"),
     "calibrate": ("gearfaultgen.cli.calibrate", "fit the simulator to a healthy recording"),
     "presets": ("gearfaultgen.cli.presets", "list the shipped gearbox presets"),
 }

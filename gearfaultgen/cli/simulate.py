@@ -1,7 +1,25 @@
-"""`gearfaultgen simulate CONFIG --out RUN.h5 [--duration S] [--crack-depth-mm Q] [--seed N] [--plot DIR]`."""
+"""`gearfaultgen simulate CONFIG --out RUN.h5 [--duration S] [--crack-depth-mm Q] [--speed-rpm R] [--load-nm T]
+[--set KEY=VALUE ...] [--seed N] [--plot DIR]`.
+
+``--speed-rpm``, ``--load-nm`` and ``--set`` override the config's keys (``operating.input_speed_rpm``,
+``operating.load_torque_nm``, any dotted key; :mod:`gearfaultgen.cli._overrides`). A run whose simulated ADC
+saturated gets a one-line warning on stderr with the clipped fraction and the fix.
+"""
 from __future__ import annotations
 
+import sys
+
 from ._common import add_config_argument, nonnegative_int
+from ._overrides import add_set_argument, apply_overrides, parse_sets
+
+
+def _number(text: str) -> float:
+    import argparse
+
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
 
 
 def add_arguments(parser) -> None:
@@ -11,6 +29,11 @@ def add_arguments(parser) -> None:
                         help="recorded duration in s (default: the config's solver.duration_s)")
     parser.add_argument("--crack-depth-mm", type=float, default=None, metavar="Q",
                         help="crack depth in mm at the config's fault location (0 = healthy)")
+    parser.add_argument("--speed-rpm", type=_number, default=None, metavar="R",
+                        help="input (sun) shaft speed, rpm (the config's operating.input_speed_rpm)")
+    parser.add_argument("--load-nm", type=_number, default=None, metavar="T",
+                        help="load torque on the carrier, N m (the config's operating.load_torque_nm)")
+    add_set_argument(parser)
     parser.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the measurement noise (default 0)")
     parser.add_argument("--plot", default=None, metavar="DIR", help="write figures of the run into DIR")
     from ..generation.budget import MAX_RUN_DURATION_S
@@ -32,6 +55,9 @@ def run(args) -> int:
     if out.suffix not in (".h5", ".hdf5"):
         raise ValueError(f"`--out` must end in .h5 or .hdf5, got {args.out!r}")
     cfg = load_config(args.config)
+    cfg = apply_overrides(cfg, parse_sets(args.set),
+                          {"operating.input_speed_rpm": ("--speed-rpm", args.speed_rpm),
+                           "operating.load_torque_nm": ("--load-nm", args.load_nm)})
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"`--duration` must be > 0 s, got {args.duration!r}")
     if not args.max_duration > 0:
@@ -60,4 +86,28 @@ def run(args) -> int:
         for p in plot_run(result, args.plot):
             print(f"wrote {p}")
     print(f"wrote {path}: {describe(result)}")
+    warn_on_clipping(result.sensor, cfg)
     return 0
+
+
+def warn_on_clipping(sensor, cfg) -> None:
+    """One line on stderr when the simulated ADC saturated (as `generate` warns), with a sensitivity that fits."""
+    fraction = float(getattr(sensor, "clipped_fraction", 0.0))
+    if not fraction > 0:
+        return
+    import numpy as np
+
+    hint = ""
+    peak_g = float(np.max(np.abs(sensor.clean))) / 9.80665 if sensor.clean is not None else 0.0
+    from .._config_sensor import MV_PER_G
+
+    sens = float(cfg.sensor.sensitivity_v_per_m_s2) / MV_PER_G
+    if peak_g > 0:
+        fit = cfg.sensor.adc_range_v * 1000.0 / peak_g / 1.25  # mV/g with 25 % headroom over the clean peak
+        nice = [m * 10.0 ** e for e in range(-3, 5) for m in (1.0, 2.0, 5.0) if m * 10.0 ** e <= fit]
+        if nice and nice[-1] < sens:
+            hint = (f"; the clean signal peaks at {peak_g:.3g} g, so e.g. --set sensor.sensitivity_mv_per_g="
+                    f"{nice[-1]:g}")
+    print(f"warning: the ADC clipped {100 * fraction:.3g} % of the samples (/sensor attribute clipped_fraction): "
+          f"lower `sensor.sensitivity_mv_per_g` (now {sens:g} mV/g{hint}) or raise `sensor.adc.range_v` "
+          f"(now {cfg.sensor.adc_range_v:g} V) for undistorted data", file=sys.stderr)

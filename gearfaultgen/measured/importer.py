@@ -21,7 +21,9 @@ too.
 by default), ``seed`` the *recording id* (the first 60 bits of the file's SHA-256: two rows share it only
 if they come from the same bytes, so the leakage check keeps one recording on one side of a split),
 ``input_speed_rpm`` / ``load_torque_nm`` / ``crack_depth_mm`` as given (NaN: not stated; a crack depth is
-never assumed, even for a healthy class), ``snr_db`` and ``sensor_angle_deg`` NaN (not known for a
+never assumed, even for a healthy class; the operating point may also be stated by the file, a text preamble line
+``Input speed: 1500 rpm`` / ``Load torque: 80 N m`` or a MAT scalar, which must then agree with the option within
+0.1 %), ``snr_db`` and ``sensor_angle_deg`` NaN (not known for a
 measurement). Provenance columns: ``source_file`` (the file's name), ``source_sha256``, ``source_format``,
 ``source_detail``, ``units``, ``sensitivity_mv_per_g``, ``full_scale``, ``fault`` (``--fault``, the class's
 meaning; empty when not stated), ``tacho_shaft``, ``pulses_per_rev``, ``tacho_pulses``, ``tacho_speed_rpm``
@@ -64,6 +66,7 @@ SOURCE = "measured"
 SIMULATOR = "measured: gearfaultgen import"
 SPLITS = ("train", "val", "test")
 _FS_RTOL = 1e-3  # a stated sample rate and the time column's must agree within 0.1 %
+_POINT_RTOL = 1e-3  # an operating point stated by the file and by the option must agree within 0.1 %
 _LOCK = ".import.lock"
 
 
@@ -113,6 +116,8 @@ class _Prepared:
     tachometer: np.ndarray  # (2, samples)
     n_pulses: int
     tacho_speed_rpm: float
+    speed_rpm: float | None = None  # the operating point: the option's, else the file's (None: not stated)
+    load_nm: float | None = None
 
 
 def _check_options(o: ImportOptions) -> float | None:
@@ -235,7 +240,21 @@ def _prepare(path: Path, o: ImportOptions, ratio: float | None) -> _Prepared:
     if not np.all(np.abs(si) <= np.finfo(np.float32).max):
         raise ConfigError(f"{path}: values beyond float32 range after conversion to m/s^2; check --units")
     return _Prepared(rec, _sha256(path), si.astype(np.float32), [rec.names[k] for k in idx], fs, tach, n_pulses,
-                     speed)
+                     speed, _stated(path, "--speed-rpm", o.speed_rpm, rec.speed_rpm, "input speed", "rpm"),
+                     _stated(path, "--load-nm", o.load_nm, rec.load_nm, "load torque", "N m"))
+
+
+def _stated(path: Path, option: str, given: float | None, in_file: float | None, what: str, unit: str
+            ) -> float | None:
+    """The operating-point value of a recording: the option's, else the file's; both must agree."""
+    if in_file is not None and not math.isfinite(in_file):
+        in_file = None
+    if given is None or in_file is None:
+        return in_file if given is None else float(given)
+    if abs(given - in_file) > _POINT_RTOL * max(abs(given), abs(in_file), 1e-12):
+        raise ConfigError(f"{path}: `{option}` {given:g} differs from the file's stated {what} {in_file:g} {unit}; "
+                          f"drop {option} to take the file's value, or repair the file")
+    return float(given)
 
 
 def _norm(name: str) -> str:
@@ -426,8 +445,8 @@ def _write(out: Path, files, prepared: list[_Prepared], o: ImportOptions, ratio,
                 raise ConfigError(f"{out / name} exists but is not in the manifest (left by an interrupted import?); "
                                   "delete it and import again")
             meta = {"source_file": [p.rec.path.name], "source_sha256": [p.sha256],
-                    "input_speed_rpm": [math.nan if o.speed_rpm is None else float(o.speed_rpm)],
-                    "load_torque_nm": [math.nan if o.load_nm is None else float(o.load_nm)],
+                    "input_speed_rpm": [math.nan if p.speed_rpm is None else p.speed_rpm],
+                    "load_torque_nm": [math.nan if p.load_nm is None else p.load_nm],
                     "tacho_speed_rpm": [p.tacho_speed_rpm]}
             attrs = {"fs_hz": p.fs_hz, "recipe": json.dumps(recipe, sort_keys=True), "package_version": __version__,
                      "channel_names": p.channel_names, "class_names": class_names, "simulator": SIMULATOR,
@@ -508,7 +527,8 @@ def _write_card(out: Path, manifest, fs_hz: float, channel_names: list[str]) -> 
              "between pulses); the other row is derived through `gear_ratio` (input turns per carrier turn) when "
              "it was given, else NaN (not known). `tacho_shaft = none`: no pulse channel, both rows NaN.",
              "- Operating point (`input_speed_rpm`, `load_torque_nm`) and `crack_depth_mm` as stated at import "
-             "(empty: not stated); `tacho_speed_rpm` is the measured mean speed of the tacho shaft.",
+             "(`--speed-rpm`, `--load-nm`, or the file's own statement; empty: not stated); `tacho_speed_rpm` is the "
+             "measured mean speed of the tacho shaft.",
              "- `seed` is the recording id (first 60 bits of the file's SHA-256), not a simulation seed.", "",
              "## Classes", "", "| label | class | fault | recordings | train | val | test |", "|---|---|---|---|---|---|---|"]
     faults = m["fault"] if "fault" in m else None

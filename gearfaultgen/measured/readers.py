@@ -15,11 +15,15 @@ names the file and the fix):
   comma (``1,25``) is understood. A preamble line like ``Sample rate: 25600 Hz`` (also ``Sampling frequency``,
   ``fs``; ``Hz`` or ``kHz``) gives the file's sample rate. A column whose header is ``t``/``time`` (``Time
   (s)``, ``time_s``; ``ms`` in the name means milliseconds) is the time column; columns that hold no number
-  at all (time stamps as text, an empty column after a trailing delimiter) are dropped.
+  at all (time stamps as text, an empty column after a trailing delimiter) are dropped. Whole preamble lines
+  ``Input speed: 1500 rpm`` (``Speed``, ``Shaft speed``; ``rpm`` or ``1/min``) and ``Load torque: 80 N m``
+  (``Load``, ``Torque``; ``N m``, ``Nm``, ``N.m``) state the operating point (``gearfaultgen export`` writes
+  them; ``Max speed: 3000 rpm`` is not one).
 - **MATLAB** (``.mat``): numeric variables. A scalar named ``fs``, ``Fs``, ``fs_hz``, ``sample_rate``,
   ``SampleRate`` or ``sampling_rate`` is the sample rate; a vector named ``t`` or ``time`` is the time column;
   ``--dataset VAR`` picks one variable, else every other numeric vector or matrix is used and all must have
-  the same number of samples. A vector is one channel named after its variable, a matrix one channel per
+  the same number of samples. Scalars ``input_speed_rpm`` (``speed_rpm``) and ``load_torque_nm``
+  (``load_nm``) state the operating point. A vector is one channel named after its variable, a matrix one channel per
   column (``VAR:0``, ``VAR:1``, ...; the longer axis is time). v7.3 files are HDF5 underneath: MATLAB stores
   them transposed, which is undone here.
 - **WAV** (``.wav``): the file's sample rate; channels ``ch0``, ``ch1``, ...; integer PCM is normalised to
@@ -48,6 +52,8 @@ FORMATS = ("text", "mat", "wav", "hdf5")
 _EXTENSIONS = {".csv": "text", ".tsv": "text", ".txt": "text", ".dat": "text", ".asc": "text", ".mat": "mat",
                ".wav": "wav", ".h5": "hdf5", ".hdf5": "hdf5", ".he5": "hdf5"}
 _FS_NAMES = ("fs", "fs_hz", "sample_rate", "samplerate", "sampling_rate", "sampling_frequency", "sr")
+_SPEED_NAMES = ("input_speed_rpm", "speed_rpm")
+_LOAD_NAMES = ("load_torque_nm", "load_nm")
 _TIME_NAMES = ("t", "time", "time_s", "t_s")
 _HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
 
@@ -73,6 +79,9 @@ class Recording:
         WAV integer PCM: bits per sample (the samples in ``data`` are already normalised to [-1, 1)).
     detail : str
         What was read, for the data card (e.g. ``"MAT v7.3, variables x, y"``).
+    speed_rpm, load_nm : float or None
+        The operating point the file states (input shaft speed, rpm; load torque, N m): a text preamble line
+        or a MAT scalar (see the module docstring).
     """
 
     path: Path
@@ -83,6 +92,8 @@ class Recording:
     time_s: np.ndarray | None = None
     pcm_bits: int | None = None
     detail: str = ""
+    speed_rpm: float | None = None
+    load_nm: float | None = None
 
     @property
     def n_samples(self) -> int:
@@ -157,6 +168,12 @@ def read_recording(path: str | Path, *, dataset: str | None = None, time_column:
 _NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$")
 _FS_LINE = re.compile(r"(sample\s*rate|sampling\s*(rate|frequency)|sample\s*frequency|\bfs\b)[^0-9]*"
                       r"([0-9]+(\.[0-9]*)?([eE][+-]?[0-9]+)?)\s*(k?hz)?", re.IGNORECASE)
+_VALUE = r"([+-]?[0-9]+(?:\.[0-9]*)?(?:[eE][+-]?[0-9]+)?)"
+# a whole line `[Input] speed: 1500 rpm` / `Load torque: 80 N m` (not `Max speed ...`: only these qualifiers)
+_SPEED_LINE = re.compile(r"^\W*(?:(?:input|shaft|motor|nominal)\s+)*speed\s*[:=,;\t]\s*" + _VALUE
+                         + r"\s*(?:rpm|1/min|r/min)\s*$", re.IGNORECASE)
+_LOAD_LINE = re.compile(r"^\W*(?:(?:load|output|carrier|brake|nominal)\s+)*(?:load|torque)\s*[:=,;\t]\s*" + _VALUE
+                        + r"\s*(?:N\s*[.·]?\s*m)\s*$", re.IGNORECASE)
 
 
 def _split(line: str, delim: str | None) -> list[str]:
@@ -228,12 +245,19 @@ def _read_text(path: Path, time_column: str | None) -> Recording:
             break
     else:
         pre_end = 0
-    fs = None
+    fs = speed = load = None
     for ln in lines[:pre_end]:
         m = _FS_LINE.search(ln)
-        if m:
+        if m and fs is None:
             fs = float(m.group(3)) * (1000.0 if (m.group(6) or "").lower() == "khz" else 1.0)
-            break
+            continue
+        m = _SPEED_LINE.search(ln)
+        if m and speed is None:
+            speed = float(m.group(1))
+            continue
+        m = _LOAD_LINE.search(ln)
+        if m and load is None:
+            load = float(m.group(1))
     names = [h if h else f"col{k}" for k, h in enumerate(header)] if header else [f"col{k}" for k in range(ncols)]
     try:
         table = pd.read_csv(path, sep=r"\s+" if delim is None else delim, skiprows=start, header=None,
@@ -271,7 +295,8 @@ def _read_text(path: Path, time_column: str | None) -> Recording:
     what = {"\t": "tab", ";": "';'", ",": "','", None: "white space"}[delim]
     return Recording(path, "text", kept, data, fs, time_s,
                      detail=f"text, {what}-delimited{', decimal comma' if decimal == ',' else ''}, "
-                            f"{'header row' if header else 'no header'}, data from line {start + 1}")
+                            f"{'header row' if header else 'no header'}, data from line {start + 1}",
+                     speed_rpm=speed, load_nm=load)
 
 
 def _utf8(path: Path) -> bool:
@@ -302,7 +327,7 @@ def _time_index(path: Path, names: list[str], time_column: str | None) -> int | 
 
 # ------------------------------------------------------------------------------------------ MAT
 def _mat_channels(path: Path, variables: dict[str, np.ndarray], dataset: str | None, label: str) -> Recording:
-    fs = None
+    fs = speed = load = None
     time_s = None
     signals: dict[str, np.ndarray] = {}
     for name, value in variables.items():
@@ -312,6 +337,10 @@ def _mat_channels(path: Path, variables: dict[str, np.ndarray], dataset: str | N
         if arr.size == 1:
             if name.lower() in _FS_NAMES:
                 fs = float(arr.reshape(()))
+            elif name.lower() in _SPEED_NAMES:
+                speed = float(arr.reshape(()))
+            elif name.lower() in _LOAD_NAMES:
+                load = float(arr.reshape(()))
             continue
         if arr.ndim > 2 and sum(d > 1 for d in arr.shape) > 2:
             continue
@@ -342,7 +371,7 @@ def _mat_channels(path: Path, variables: dict[str, np.ndarray], dataset: str | N
         raise _bad(path, f"has variables of different lengths {sorted(lengths)} ({sorted(signals)})",
                    "pass --dataset VAR to read one of them")
     return Recording(path, "mat", names, np.vstack(rows), fs, time_s,
-                     detail=f"{label}, variables {', '.join(sorted(signals))}")
+                     detail=f"{label}, variables {', '.join(sorted(signals))}", speed_rpm=speed, load_nm=load)
 
 
 def _read_mat(path: Path, dataset: str | None) -> Recording:

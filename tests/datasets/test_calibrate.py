@@ -17,6 +17,7 @@ from gearfaultgen.simulation import simulate
 
 G = 9.80665
 SPEED_RPM = 1100.0  # a carrier revolution in 0.25 s: 6 revolutions in 1.5 s keep the test short
+LOAD_NM = 100.0  # paper-4p's load: the recording's, stated at import
 DURATION_S = 1.5
 HIDDEN = {"mesh.accuracy_grade": 8, "sensor.background.floor_m_s2_per_rthz": 1.0,
           "sensor.noise_density_ug_per_rthz": 7.0}
@@ -49,7 +50,7 @@ def recording(tmp_path_factory):
     f = _export_csv(tmp / "healthy.csv", r.sensor.acceleration[0], r.sensor.sun_angle_rad, r.sensor.fs_hz)
     ratio = (28 + 100) / 28
     import_recordings([str(f)], tmp / "measured", ImportOptions(label="healthy", units="g", tacho_channel="tacho (V)",
-                                                                 ratio=ratio, speed_rpm=SPEED_RPM))
+                                                                 ratio=ratio, speed_rpm=SPEED_RPM, load_nm=LOAD_NM))
     return tmp / "measured"
 
 
@@ -75,8 +76,10 @@ def test_round_trip_recovers_the_hidden_parameters(recording, tmp_path):
 
 
 def test_cli_writes_the_calibrated_config_report_and_figure(recording, tmp_path, capsys):
+    """The nominal config is at another operating point (the preset's 132 rpm, and 60 N m): the simulations and the
+    calibrated config take the recording's, 1100 rpm and 100 N m, from its import metadata (the manifest)."""
     cfg = tmp_path / "nominal.toml"
-    _nominal().save(cfg)
+    _nominal().with_overrides({"operating.input_speed_rpm": 132.12343, "operating.load_torque_nm": 60.0}).save(cfg)
     out = tmp_path / "calibrated.toml"
     args = ["calibrate", str(cfg), str(recording), "--out", str(out), "--grades", "7-8", "--seeds", "1", "--json"]
     plot = tmp_path / "spectra.png"
@@ -92,6 +95,12 @@ def test_cli_writes_the_calibrated_config_report_and_figure(recording, tmp_path,
     assert any(b["band"].startswith("mesh h1") for b in report["bands"])
     back = load_config(out)
     assert back.mesh.accuracy_grade == report["fitted"]["mesh.accuracy_grade"]
+    assert back.operating.input_speed_hz * 60 == pytest.approx(SPEED_RPM, rel=1e-12)
+    assert back.operating.load_torque_n_m == LOAD_NM
+    point = report["operating_point"]
+    assert point["input_speed_rpm"] == pytest.approx(SPEED_RPM) and point["load_torque_nm"] == LOAD_NM
+    assert all("import metadata" in v for v in point["source"].values())
+    assert "operating point 1100 rpm" in out.read_text()
     if plot is not None:
         assert plot.stat().st_size > 1000
     # a recipe can use the calibrated config as its base (relative to the recipe's folder)
@@ -101,6 +110,37 @@ def test_cli_writes_the_calibrated_config_report_and_figure(recording, tmp_path,
     recipe.write_text('seed = 1\nbase = "calibrated.toml"\nruns_per_class = 1\n[run]\nduration_s = 1.0\n'
                       'fs_hz = 10000.0\nmin_fault_periods = 0.0\n[classes.healthy]\nfault = "none"\n')
     assert load_recipe(recipe).config.mesh.accuracy_grade == back.mesh.accuracy_grade
+
+
+def test_operating_point_precedence():
+    """Flags over the import metadata; without metadata the tachometer's mean speed (here exactly 1000 rpm: a
+    carrier angle of 1000 / 60 / ratio turns per second) and the config's load; --set and a flag of the same key
+    are refused. No simulation: only the config the calibration would start from."""
+    from types import SimpleNamespace
+
+    from gearfaultgen.calibration import Recording
+    from gearfaultgen.cli.calibrate import _operating_point
+
+    cfg = load_config("paper-4p")
+    ratio = (28 + 100) / 28
+    fs = 20480.0
+    t = np.arange(20480) / fs
+    angle = 2 * np.pi * 1000.0 / 60.0 / ratio * t
+    args = SimpleNamespace(speed_rpm=None, load_nm=None)
+    stated = Recording(np.zeros(t.size), fs, angle, "rec", speed_rpm=1500.0, load_nm=80.0)
+    c, point = _operating_point(cfg, stated, args, {})
+    assert (c.operating.input_speed_hz * 60, c.operating.load_torque_n_m) == pytest.approx((1500.0, 80.0))
+    c, point = _operating_point(cfg, stated, SimpleNamespace(speed_rpm=1400.0, load_nm=None), {})
+    assert c.operating.input_speed_hz * 60 == pytest.approx(1400.0) and point["source"]["input_speed_rpm"] == "--speed-rpm"
+    c, point = _operating_point(cfg, stated, args, {"operating.load_torque_nm": 70.0})
+    assert c.operating.load_torque_n_m == 70.0 and "--set" in point["source"]["load_torque_nm"]
+    unstated = Recording(np.zeros(t.size), fs, angle, "rec")
+    c, point = _operating_point(cfg, unstated, args, {})
+    assert c.operating.input_speed_hz * 60 == pytest.approx(1000.0, rel=1e-6)
+    assert c.operating.load_torque_n_m == cfg.operating.load_torque_n_m and "--load-nm" in point["source"]["load_torque_nm"]
+    with pytest.raises(ValueError, match="both set"):
+        _operating_point(cfg, stated, SimpleNamespace(speed_rpm=1400.0, load_nm=None),
+                         {"operating.input_speed_rpm": 1300.0})
 
 
 def _cli_error(capsys, argv):
