@@ -41,7 +41,8 @@ test-fast: install
 # gives the measured spreads, scripts/golden_spread.py measures them). scripts/run_lowered.py starts pytest with
 # gearfaultgen's portable numerics (gearfaultgen.numerics: NumPy's SIMD dispatch at its x86-64-v2 baseline,
 # OpenBLAS Nehalem kernels, glibc libm without AVX/FMA variants, numba for x86-64-v2) after checking that they took
-# effect. 2 min 39 s wall on a 2-core AVX2 machine (2026-12-22), the slow tests included.
+# effect. Slow tests included: 181 CPU-s, 3 min 46 s wall on a shared 2-core AVX2 machine at load 4, about 2 min 40 s
+# when it is idle (2026-12-22; numba compiles the kernel for x86-64-v2 once, then caches it).
 test-lowered: install
 	$(PY) scripts/run_lowered.py -q tests/unit tests/golden tests/literature
 
