@@ -27,12 +27,12 @@ DATA = Path(__file__).with_name("data")
 #: largest measured difference across the emulated CPUs (scripts/golden_spread.py) and what the tolerance still sees.
 RTOL = {
     # Deterministic: one eigh of a 21 x 21 system. 1.5e-14 across the emulated CPUs (OpenBLAS Nehalem
-    # kernels), 2.2e-14 against the file written on an AVX-512 machine; 1e-9 is 4e4 times that, and a 1 %
+    # kernels), 2.2e-14 against the file written on another machine; 1e-9 is 4e4 times that, and a 1 %
     # stiffer steel moves the frequencies by up to 0.5 % (0.01 %: 5e-5). (The rigid-body eigenvalue, +-1e-6 rad^2/s^2 with a CPU-
     # dependent sign, is zeroed by modal_analysis below 1e-9 of the largest, so its 0 Hz is exact everywhere.)
     "modes_paper_4p": 1e-9,
     # Deterministic quadrature of the potential-energy model: bit-identical under every emulation, 2.1e-16
-    # against the file written on an AVX-512 machine; 1e-9 as for the modes (1 % steel: 1 % stiffness).
+    # against the file written on another machine; 1e-9 as for the modes (1 % steel: 1 % stiffness).
     "stiffness_paper_4p": 1e-9,
     # Time integration where no mesh separates (golden_cases.SENSOR_LOAD_N_M): the dynamics channels (stored
     # float32) are bit-identical under every emulation, the sensor quantities move by at most 2.9e-9 (harmonic
