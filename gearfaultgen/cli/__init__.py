@@ -35,6 +35,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "export": ("gearfaultgen.cli.export", "export simulated runs as recordings (CSV, WAV, MAT) for `import`"),
     "calibrate": ("gearfaultgen.cli.calibrate", "fit the simulator to a healthy recording"),
     "presets": ("gearfaultgen.cli.presets", "list the shipped gearbox presets"),
+    "numerics": ("gearfaultgen.cli.numerics", "this process's numerics and the portable environment"),
 }
 
 
@@ -75,12 +76,20 @@ RESUME_HINT = {"generate": "rerun the same command to resume: finished shards ar
 
 def main(argv: list[str] | None = None) -> int:
     parser, modules = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 2
     module = modules[args.command]
     from .._validation import ConfigError
+
+    wants = getattr(module, "needs_portable_numerics", None)
+    if wants is not None and wants(args):
+        from ..numerics import current_state
+
+        if current_state().mode != "portable":
+            return _run_portable(argv, args)
 
     previous = signal.getsignal(signal.SIGTERM)
     try:
@@ -92,6 +101,71 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _run_portable(argv: list[str], args) -> int:
+    """A subcommand that writes data with ``--numerics portable`` (a module whose
+    ``needs_portable_numerics(args)`` is true) in a process that lacks them: the same command in a child
+    started with them (:mod:`gearfaultgen.numerics`); its exit code. The child handles SIGINT itself (the
+    terminal sends it to both); SIGTERM sent to this process is passed on."""
+    import subprocess
+
+    from ..numerics import portable_environment
+
+    try:
+        env = portable_environment()
+    except ValueError as exc:  # not x86-64 Linux
+        print(f"gearfaultgen {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    # the child's output goes through this process's sys.stdout / sys.stderr (which a caller may have replaced)
+    child = subprocess.Popen([sys.executable, "-m", "gearfaultgen", *argv], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE)
+    pumps = [_pump(child.stdout, sys.stdout), _pump(child.stderr, sys.stderr)]
+    previous = None
+    try:
+        previous = signal.signal(signal.SIGTERM, lambda signum, frame: child.send_signal(signal.SIGTERM))
+    except ValueError:  # not the main thread
+        pass
+    try:
+        while True:
+            try:
+                code = child.wait()
+                break
+            except KeyboardInterrupt:  # from a terminal the child got it too; else pass it on
+                try:
+                    code = child.wait(timeout=2.0)
+                    break
+                except subprocess.TimeoutExpired:
+                    child.send_signal(signal.SIGINT)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+    for pump in pumps:
+        pump.join()
+    return 128 - code if code < 0 else code  # killed by a signal: the shell's 128 + N
+
+
+def _pump(source, target):
+    """A thread copying a child's pipe into ``target`` (a text stream) as it arrives."""
+    import codecs
+    import os
+    import threading
+
+    def copy() -> None:
+        decoder = codecs.getincrementaldecoder("utf-8")(errors="replace")
+        while True:
+            chunk = os.read(source.fileno(), 65536)
+            text = decoder.decode(chunk, final=not chunk)
+            if text:
+                target.write(text)
+                target.flush()
+            if not chunk:
+                source.close()
+                return
+
+    thread = threading.Thread(target=copy, daemon=True)
+    thread.start()
+    return thread
 
 
 def _run(module, args, ConfigError) -> int:

@@ -1,9 +1,12 @@
 """`gearfaultgen simulate CONFIG --out RUN.h5 [--duration S] [--crack-depth-mm Q] [--speed-rpm R] [--load-nm T]
-[--set KEY=VALUE ...] [--seed N] [--plot DIR]`.
+[--set KEY=VALUE ...] [--seed N] [--plot DIR] [--numerics portable|native]`.
 
 ``--speed-rpm``, ``--load-nm`` and ``--set`` override the config's keys (``operating.input_speed_rpm``,
 ``operating.load_torque_nm``, any dotted key; :mod:`gearfaultgen.cli._overrides`). A run whose simulated ADC
-saturated gets a one-line warning on stderr with the clipped fraction and the fix.
+saturated gets a one-line warning on stderr with the clipped fraction and the fix. With ``--numerics portable``
+(the default) a process without portable numerics runs the same command in a child process that has them
+(:mod:`gearfaultgen.numerics`), so the run file is the same on every x86-64 CPU; its ``numerics`` attribute says
+which it got.
 """
 from __future__ import annotations
 
@@ -41,6 +44,17 @@ def add_arguments(parser) -> None:
     parser.add_argument("--max-duration", type=float, default=MAX_RUN_DURATION_S, metavar="S",
                         help=f"refuse a run longer than S seconds (default {MAX_RUN_DURATION_S:g})")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    from ..numerics import MODES, PORTABLE_LEVEL
+
+    parser.add_argument("--numerics", choices=MODES, default="portable",
+                        help=f"portable (default): the same bits on every x86-64 CPU from {PORTABLE_LEVEL} up (the "
+                             "run is computed in a process started with pinned SIMD, BLAS, libm and numba targets); "
+                             "native: this CPU's fastest kernels (`gearfaultgen numerics`)")
+
+
+def needs_portable_numerics(args) -> bool:
+    """The run file is data: computed with portable numerics unless ``--numerics native`` (``cli.main``)."""
+    return args.numerics == "portable"
 
 
 def run(args) -> int:

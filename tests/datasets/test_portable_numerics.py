@@ -149,3 +149,22 @@ def test_cli_prints_the_state_and_exports_the_variables():
     shell = f'eval "$({sys.executable} -m gearfaultgen numerics --export)"; {sys.executable} -m gearfaultgen numerics'
     out = subprocess.run(["bash", "-c", shell], env=env, capture_output=True, text=True, check=True).stdout
     assert out.startswith(f"numerics: portable ({PORTABLE_LEVEL})"), out
+
+
+def test_simulate_out_is_the_same_run_file_whatever_the_cpu_features(tmp_path):
+    """`simulate --out` (portable by default) from a native process and from one that sees fewer CPU features:
+    the same sensor signal bit for bit, recorded as portable; `--numerics native` records native."""
+    def run(env, name, *extra):
+        out = tmp_path / f"{name}.h5"
+        proc = subprocess.run([sys.executable, "-m", "gearfaultgen", "simulate", "paper-4p", "--out", str(out),
+                               "--duration", "0.05", "--quiet", "--load-nm", "1000", *extra], env=env,
+                              capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stderr
+        with h5py.File(out, "r") as f:
+            return f["sensor/acceleration"][()].tobytes(), json.loads(f.attrs["numerics"])["mode"]
+
+    native_env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    a, mode_a = run(native_env, "a")
+    b, mode_b = run(_lowered_environment(), "b")
+    assert a == b and mode_a == mode_b == "portable"
+    assert run(native_env, "c", "--numerics", "native")[1] == "native"
