@@ -390,13 +390,33 @@ def _kept_shard_problem(path: Path, task: ShardTask, sums: dict[str, str]) -> st
             expected = json.loads(f.attrs.get("expected_run_ids", "[]"))
             failed = {d["run_id"] for d in json.loads(f.attrs.get("failures", "[]"))}
             stored = set(f["run_id"][()].tolist())
+            numerics = f.attrs.get("numerics")
     except (OSError, KeyError, ValueError):
         return "unreadable"
     if not (digest == task.attrs["recipe_sha256"] and tuple(expected) == task.run_ids
             and stored | failed == set(task.run_ids) and not stored & failed):
         return "made by another recipe or for other runs"
+    made_with = _numerics_problem(numerics, task.numerics)
+    if made_with:
+        return made_with
     if recorded is not None and sha256_file(path) != recorded:
         return "SHA-256 differs from SHA256SUMS"
+    return None
+
+
+def _numerics_problem(stored: str | None, mode: str) -> str | None:
+    """Why a kept shard's numerics record does not fit this generation (None when it does): a portable dataset
+    keeps only shards computed portable with the libraries installed now, so it stays one dataset."""
+    from ..numerics import current_state
+
+    try:
+        record = json.loads(stored) if stored else {}
+    except (TypeError, ValueError):
+        record = {}
+    if record.get("mode") != mode:
+        return f"computed with {record.get('mode') or 'unrecorded'} numerics, this generation is {mode}"
+    if mode == "portable" and record.get("libraries") != current_state().libraries:
+        return "computed portable with other library versions"
     return None
 
 

@@ -168,3 +168,16 @@ def test_simulate_out_is_the_same_run_file_whatever_the_cpu_features(tmp_path):
     b, mode_b = run(_lowered_environment(), "b")
     assert a == b and mode_a == mode_b == "portable"
     assert run(native_env, "c", "--numerics", "native")[1] == "native"
+
+
+def test_resume_rebuilds_shards_computed_with_other_numerics(tmp_path):
+    """A folder built natively and resumed portable (or the reverse) is rebuilt shard by shard, not mixed: every
+    kept shard must carry the mode (and, portable, the library versions) of the generation."""
+    recipe = load_recipe(TINY)
+    out = tmp_path / "d"
+    generate(recipe, out, run_fn=synthetic_run, progress=False, write_card=False, numerics="native")
+    rep = generate(recipe, out, run_fn=synthetic_run, progress=False, write_card=False)
+    assert rep.n_resumed_shards == 0 and len(rep.rebuilt_shards) == rep.n_shards
+    assert {r["reason"] for r in rep.rebuilt_shards} == {"computed with native numerics, this generation is portable"}
+    again = generate(recipe, out, run_fn=synthetic_run, progress=False, write_card=False)
+    assert again.n_resumed_shards == again.n_shards and verify_dataset(out) == []
