@@ -86,9 +86,11 @@ def main(argv: list[str] | None = None) -> int:
 
     wants = getattr(module, "needs_portable_numerics", None)
     if wants is not None and wants(args):
-        from ..numerics import current_state
+        from ..numerics import current_state, unsupported_reason
 
-        if current_state().mode != "portable":
+        if unsupported_reason():
+            print(f"warning: {unsupported_reason()}: computing with native numerics", file=sys.stderr)
+        elif current_state().mode != "portable":
             return _run_portable(argv, args)
 
     previous = signal.getsignal(signal.SIGTERM)
@@ -112,11 +114,7 @@ def _run_portable(argv: list[str], args) -> int:
 
     from ..numerics import portable_environment
 
-    try:
-        env = portable_environment()
-    except ValueError as exc:  # not x86-64 Linux
-        print(f"gearfaultgen {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+    env = portable_environment()
     # the child's output goes through this process's sys.stdout / sys.stderr (which a caller may have replaced)
     child = subprocess.Popen([sys.executable, "-m", "gearfaultgen", *argv], env=env, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE)

@@ -267,18 +267,26 @@ def _portable_call(fn, *args, workers: int):
     return call_portable(fn, args, workers=workers)
 
 
-def _set_worker_numerics(executor: Backend, numerics: str) -> None:
-    """Have ``executor`` start its workers with portable numerics when asked and this process lacks them."""
-    from ..numerics import check_mode, current_state, portable_variables
+def _set_worker_numerics(executor: Backend, numerics: str) -> str:
+    """Have ``executor`` start its workers with portable numerics when asked and this process lacks them; the
+    mode the shards get (native, with a warning, where portable numerics are not defined: not x86-64 Linux)."""
+    import warnings
+
+    from ..numerics import check_mode, current_state, portable_variables, unsupported_reason
 
     check_mode("numerics", numerics)
+    if numerics == "portable" and unsupported_reason():
+        warnings.warn(f"{unsupported_reason()}: this dataset is computed with native numerics (its bits may differ "
+                      "on another machine; the shards record it)", RuntimeWarning, stacklevel=3)
+        return "native"
     if numerics != "portable" or current_state().mode == "portable":
-        return  # native, or workers inherit this process's portable environment
+        return numerics  # native, or workers inherit this process's portable environment
     if not executor.starts_processes:
         raise ConfigError(f"the backend {executor.name or type(executor).__name__!r} runs the shards in this "
                           f"process, whose numerics are native ({'; '.join(current_state().problems)}); start "
                           "Python with the variables of `gearfaultgen numerics --export`, or pass `numerics=\"native\"`")
     executor.worker_env = portable_variables()
+    return numerics
 
 
 def _pid_alive(pid: int) -> bool:
@@ -473,7 +481,7 @@ def generate(recipe: Recipe | str | Path, out_dir: str | Path, *, jobs: int = 2,
         recipe = load_recipe(recipe)
     jobs = check_integer("jobs", jobs, minimum=1)
     executor = get_backend(backend)(jobs, scheduler)  # checks its arguments; starts nothing yet
-    _set_worker_numerics(executor, numerics)
+    numerics = _set_worker_numerics(executor, numerics)
     run_fn = simulate_run if run_fn is None else run_fn
     simulator = _qualified_name(run_fn)
     check_recipe_size(recipe, max_run_duration_s=max_run_duration_s)  # before drawing a billion scenarios

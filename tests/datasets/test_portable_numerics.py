@@ -181,3 +181,15 @@ def test_resume_rebuilds_shards_computed_with_other_numerics(tmp_path):
     assert {r["reason"] for r in rep.rebuilt_shards} == {"computed with native numerics, this generation is portable"}
     again = generate(recipe, out, run_fn=synthetic_run, progress=False, write_card=False)
     assert again.n_resumed_shards == again.n_shards and verify_dataset(out) == []
+
+
+def test_where_portable_numerics_are_not_defined_generation_warns_and_runs_native(tmp_path, monkeypatch):
+    """On an ARM or macOS machine the default (portable) cannot be had: a warning, native shards (recorded)."""
+    import gearfaultgen.numerics as numerics
+
+    monkeypatch.setattr(numerics, "unsupported_reason", lambda: "portable numerics are defined for x86-64; "
+                                                                "this machine is arm64")
+    with pytest.warns(RuntimeWarning, match="this machine is arm64: this dataset is computed with native numerics"):
+        generate(load_recipe(TINY), tmp_path / "d", run_fn=synthetic_run, progress=False, write_card=False)
+    with h5py.File(next((tmp_path / "d" / "shards").glob("*.h5")), "r") as f:
+        assert json.loads(f.attrs["numerics"])["mode"] == "native"
