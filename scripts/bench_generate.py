@@ -12,7 +12,6 @@ Run: ``python scripts/bench_generate.py [--runs-per-class 4] [--synthetic]``.
 from __future__ import annotations
 
 import argparse
-import copy
 import os
 import tempfile
 import time
@@ -29,21 +28,14 @@ def main() -> None:
     ap.add_argument("--synthetic", action="store_true", help="time the pipeline with the synthetic run function")
     args = ap.parse_args()
 
-    from gearfaultgen._toml import read_toml
-    from gearfaultgen.generation import generate, parse_recipe, sample_scenarios
+    from _bench_recipes import default_subset
+
+    from gearfaultgen.generation import generate, sample_scenarios
     from gearfaultgen.generation.runner import simulate_run
     from gearfaultgen.generation.synthetic import synthetic_run
     from gearfaultgen.io.shards import write_shard
 
-    data = read_toml(ROOT / "datasets" / "default.toml")
-    data["runs_per_class"] = args.runs_per_class
-    data["run"]["runs_per_shard"] = 2
-    recipe = parse_recipe(data, root=ROOT / "datasets")
-    warm = copy.deepcopy(data)
-    warm["runs_per_class"] = 1
-    warm["classes"] = {k: warm["classes"][k] for k in list(warm["classes"])[:2]}
-    warm["run"].update(duration_s=0.2, min_fault_periods=0.0, runs_per_shard=1)
-    warm_recipe = parse_recipe(warm, root=ROOT / "datasets")
+    recipe, warm_recipe = default_subset(args.runs_per_class, warm_classes=2)
     run_fn = synthetic_run if args.synthetic else simulate_run
     spec = sample_scenarios(recipe)[0]
     run_fn(spec, spec.build_config(recipe.gearbox_config()))  # warm numba caches in this process and on disk

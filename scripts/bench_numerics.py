@@ -12,13 +12,10 @@ Run: ``python scripts/bench_numerics.py [--runs-per-class 1] [--repeats 2]``.
 from __future__ import annotations
 
 import argparse
-import copy
 import statistics
 import tempfile
 import time
 from pathlib import Path
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> None:
@@ -27,18 +24,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=2, help="builds per mode, alternating")
     args = ap.parse_args()
 
-    from gearfaultgen._toml import read_toml
-    from gearfaultgen.generation import generate, parse_recipe
+    from _bench_recipes import default_subset
+
+    from gearfaultgen.generation import generate
     from gearfaultgen.numerics import current_state, host_cpu
 
-    data = read_toml(ROOT / "datasets" / "default.toml")
-    data["runs_per_class"] = args.runs_per_class
-    data["run"]["runs_per_shard"] = 2
-    recipe = parse_recipe(data, root=ROOT / "datasets")
-    warm = copy.deepcopy(data)
-    warm["runs_per_class"] = 1
-    warm["run"].update(duration_s=0.2, min_fault_periods=0.0, runs_per_shard=1)
-    warm_recipe = parse_recipe(warm, root=ROOT / "datasets")
+    recipe, warm_recipe = default_subset(args.runs_per_class)
 
     cpu, wall = {"native": [], "portable": []}, {"native": [], "portable": []}
     with tempfile.TemporaryDirectory() as tmp:

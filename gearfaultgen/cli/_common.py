@@ -6,7 +6,7 @@ import math
 import sys
 from typing import Any
 
-__all__ = ["add_config_argument", "nonnegative_int", "positive_int", "print_json"]
+__all__ = ["add_config_argument", "nonnegative_int", "number", "positive_int", "print_json"]
 
 
 def add_config_argument(parser) -> None:
@@ -33,6 +33,16 @@ def nonnegative_int(text: str) -> int:
 def positive_int(text: str) -> int:
     """argparse ``type`` for worker counts and the like (>= 1)."""
     return _integer(text, 1)
+
+
+def number(text: str) -> float:
+    """argparse ``type`` for a real number (argparse's error then names the flag)."""
+    import argparse
+
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
 
 
 def _jsonable(x: Any) -> Any:

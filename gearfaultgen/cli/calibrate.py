@@ -34,7 +34,7 @@ def _grades(text: str) -> tuple[int, ...]:
 
 
 def add_arguments(parser) -> None:
-    from ._common import add_config_argument, nonnegative_int, positive_int
+    from ._common import add_config_argument, nonnegative_int, number, positive_int
 
     add_config_argument(parser)
     parser.add_argument("recording", metavar="RECORDING", help="an imported dataset folder or a shard file")
@@ -50,23 +50,14 @@ def add_arguments(parser) -> None:
     parser.add_argument("--harmonics", type=positive_int, default=3, help="mesh harmonics compared (default 3)")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument("--plot", metavar="FILE", default=None, help="figure of both order spectra (png, pdf, svg)")
-    parser.add_argument("--speed-rpm", type=_number, default=None, metavar="R",
+    parser.add_argument("--speed-rpm", type=number, default=None, metavar="R",
                         help="input speed of the recording (default: its import's input_speed_rpm, else the "
                              "tachometer's mean speed)")
-    parser.add_argument("--load-nm", type=_number, default=None, metavar="T",
+    parser.add_argument("--load-nm", type=number, default=None, metavar="T",
                         help="load torque of the recording (default: its import's load_torque_nm, else the config's)")
     from ._overrides import add_set_argument
 
     add_set_argument(parser)
-
-
-def _number(text: str) -> float:
-    import argparse
-
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
 
 
 def _operating_point(config, rec, args, sets) -> tuple[object, dict]:

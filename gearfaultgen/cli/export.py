@@ -11,17 +11,8 @@ from __future__ import annotations
 __all__ = ["add_arguments", "run"]
 
 
-def _number(text: str) -> float:
-    import argparse
-
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-
-
 def add_arguments(parser) -> None:
-    from ._common import nonnegative_int, positive_int
+    from ._common import nonnegative_int, number, positive_int
 
     parser.add_argument("source", metavar="RUN_OR_DATASET",
                         help="a run file (`gearfaultgen simulate --out RUN.h5`) or a dataset folder")
@@ -33,12 +24,12 @@ def add_arguments(parser) -> None:
                         help="dataset folder: export this run id (repeatable; default: every run)")
     parser.add_argument("--units", choices=("m/s2", "g", "mV"), default="m/s2",
                         help="unit of the acceleration channels (default m/s2)")
-    parser.add_argument("--sensitivity-mv-per-g", type=_number, default=None, metavar="S",
+    parser.add_argument("--sensitivity-mv-per-g", type=number, default=None, metavar="S",
                         help="accelerometer sensitivity, with --units mV")
     parser.add_argument("--pulses-per-rev", type=positive_int, default=1, metavar="P",
                         help="tacho pulses per input shaft revolution (default 1)")
     parser.add_argument("--no-tacho", action="store_true", help="no tachometer channel")
-    parser.add_argument("--full-scale", type=_number, default=None, metavar="X",
+    parser.add_argument("--full-scale", type=number, default=None, metavar="X",
                         help="WAV: the value (in --units) of digital full scale (required with --format wav)")
     parser.add_argument("--bits", type=int, choices=(16, 32), default=32, help="WAV: PCM bits (default 32)")
     parser.add_argument("--overwrite", action="store_true", help="replace existing output files")

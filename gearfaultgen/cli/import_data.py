@@ -12,17 +12,8 @@ from __future__ import annotations
 __all__ = ["add_arguments", "run"]
 
 
-def _number(text: str) -> float:
-    import argparse
-
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-
-
 def add_arguments(parser) -> None:
-    from ._common import positive_int
+    from ._common import number, positive_int
 
     parser.add_argument("files", metavar="FILE", nargs="+",
                         help="recordings: .csv/.tsv/.txt text columns, .mat (v5, v7.3), .wav, .h5/.hdf5")
@@ -30,13 +21,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--label", metavar="NAME", required=True, help="class name of these recordings (e.g. healthy)")
     parser.add_argument("--fault", metavar="KIND", default=None,
                         help="what the class is (none, planet, sun, ring, ...): recorded, and checked by --append")
-    parser.add_argument("--fs-hz", type=_number, default=None, metavar="F",
+    parser.add_argument("--fs-hz", type=number, default=None, metavar="F",
                         help="sample rate; needed when the file states none (no time column, no fs variable)")
     parser.add_argument("--units", choices=("g", "m/s2", "mV"), default="m/s2",
                         help="unit of the vibration channels in the file (default m/s2)")
-    parser.add_argument("--sensitivity-mv-per-g", type=_number, default=None, metavar="S",
+    parser.add_argument("--sensitivity-mv-per-g", type=number, default=None, metavar="S",
                         help="accelerometer sensitivity, with --units mV")
-    parser.add_argument("--full-scale", type=_number, default=None, metavar="X",
+    parser.add_argument("--full-scale", type=number, default=None, metavar="X",
                         help="WAV only: the value (in --units) of digital full scale")
     parser.add_argument("--channels", default=None, metavar="A,B,...",
                         help="vibration channels to keep, by name or 0-based index, comma-separated (default: all "
@@ -52,13 +43,13 @@ def add_arguments(parser) -> None:
                         help="pulses per revolution of the tacho channel (default 1)")
     parser.add_argument("--tacho-shaft", choices=("input", "carrier"), default="input",
                         help="the shaft the tacho measures (default input, the sun shaft)")
-    parser.add_argument("--ratio", type=_number, default=None, metavar="R",
+    parser.add_argument("--ratio", type=number, default=None, metavar="R",
                         help="input turns per carrier turn, to derive the other shaft's angle")
     parser.add_argument("--gearbox", default=None, metavar="CONFIG",
                         help="gearbox TOML or preset whose tooth counts give the ratio (instead of --ratio)")
-    parser.add_argument("--speed-rpm", type=_number, default=None, help="input shaft speed of the recordings (rpm)")
-    parser.add_argument("--load-nm", type=_number, default=None, help="load torque of the recordings (N m)")
-    parser.add_argument("--crack-depth-mm", type=_number, default=None, help="crack depth, when known (mm)")
+    parser.add_argument("--speed-rpm", type=number, default=None, help="input shaft speed of the recordings (rpm)")
+    parser.add_argument("--load-nm", type=number, default=None, help="load torque of the recordings (N m)")
+    parser.add_argument("--crack-depth-mm", type=number, default=None, help="crack depth, when known (mm)")
     parser.add_argument("--split", choices=("train", "val", "test"), default="test",
                         help="split of these recordings (default test)")
     parser.add_argument("--append", action="store_true", help="add to the existing measured dataset in --out")

@@ -12,17 +12,8 @@ from __future__ import annotations
 
 import sys
 
-from ._common import add_config_argument, nonnegative_int
+from ._common import add_config_argument, nonnegative_int, number
 from ._overrides import add_set_argument, apply_overrides, parse_sets
-
-
-def _number(text: str) -> float:
-    import argparse
-
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
 
 
 def add_arguments(parser) -> None:
@@ -32,9 +23,9 @@ def add_arguments(parser) -> None:
                         help="recorded duration in s (default: the config's solver.duration_s)")
     parser.add_argument("--crack-depth-mm", type=float, default=None, metavar="Q",
                         help="crack depth in mm at the config's fault location (0 = healthy)")
-    parser.add_argument("--speed-rpm", type=_number, default=None, metavar="R",
+    parser.add_argument("--speed-rpm", type=number, default=None, metavar="R",
                         help="input (sun) shaft speed, rpm (the config's operating.input_speed_rpm)")
-    parser.add_argument("--load-nm", type=_number, default=None, metavar="T",
+    parser.add_argument("--load-nm", type=number, default=None, metavar="T",
                         help="load torque on the carrier, N m (the config's operating.load_torque_nm)")
     add_set_argument(parser)
     parser.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the measurement noise (default 0)")
