@@ -38,6 +38,7 @@ References
 """
 from __future__ import annotations
 
+import atexit
 import functools
 import json
 import os
@@ -278,6 +279,7 @@ def require(mode: str, what: str = "this process") -> NumericsState:
 
 _POOL: dict[str, object] = {}  # the one worker pool of this module: executor, its size and environment
 _POOL_LOCK = threading.Lock()
+_POOL_AT_EXIT: list[bool] = []
 
 
 def portable_executor(max_workers: int, env: dict[str, str] | None = None):
@@ -298,6 +300,9 @@ def portable_executor(max_workers: int, env: dict[str, str] | None = None):
         if executor is None:
             executor = ProcessPoolExecutor(max_workers=max_workers, env=env, timeout=WORKER_IDLE_TIMEOUT_S)
             _POOL.update(executor=executor, size=max_workers, env=env)
+            if not _POOL_AT_EXIT:  # stopped before the interpreter tears its modules down (loky's callbacks)
+                atexit.register(shutdown_portable_executor)
+                _POOL_AT_EXIT.append(True)
         return executor
 
 
