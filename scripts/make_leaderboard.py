@@ -74,9 +74,10 @@ def _short_id(ds: dict) -> str:
     return f"dataset id {ds['dataset_id'][:12]}" if ds.get("dataset_id") else f"manifest {ds.get('manifest_sha256', '?')}"
 
 
-def build(results_dir: Path, *, references: dict[str, dict] | None = None, all_datasets: bool = False) -> str:
+def _collect(results_dir: Path, refs: dict[str, dict], all_datasets: bool):
+    """The listed results grouped by (dataset, id, runs, protocol, tag) and by transfer key, and the count of
+    unlisted ones per reason."""
     files = sorted(results_dir.glob("*.json"))
-    refs = _reference_ids() if references is None else references
     groups: dict[tuple, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
     transfer: dict[tuple, dict[str, list[dict]]] = defaultdict(lambda: defaultdict(list))
     unlisted: dict[str, int] = defaultdict(int)
@@ -100,6 +101,45 @@ def build(results_dir: Path, *, references: dict[str, dict] | None = None, all_d
         # hop are in each model's settings line)
         key = (ds.get("name", "?"), _short_id(ds), ds.get("n_runs"), r["protocol"], r.get("tag", ""))
         groups[key][r["model"]].append(r)
+    return groups, transfer, unlisted
+
+
+README_START, README_END = "<!-- leaderboard:default:start -->", "<!-- leaderboard:default:end -->"
+README_MODELS = {"physics_lr": "physics_lr", "wdcnn_order": "wdcnn_order (order domain)", "wdcnn": "wdcnn (raw windows)",
+                 "features_lr": "features_lr", "majority": "majority"}
+README_ROWS = (("split", "", "`split` (in-distribution)"), ("split_unseen_load", "", "`split_unseen_load`"),
+               ("split_unseen_sensor", "", "`split_unseen_sensor`"), ("split_unseen_speed", "", "`split_unseen_speed`"),
+               ("split", "imbalanced_1to10", "`split`, 1:10 faulty:healthy training runs"))
+
+
+def readme_table(results_dir: Path, *, references: dict[str, dict] | None = None, dataset: str = "default") -> str:
+    """The README's table of the reference benchmark: test macro-F1 per protocol and model (mean +- std over
+    seeds; one value where every seed gives the same), from the listed results."""
+    groups, _, _ = _collect(results_dir, _reference_ids() if references is None else references, False)
+    lines = ["| protocol | " + " | ".join(README_MODELS.values()) + " |", "|---|" + "---|" * len(README_MODELS)]
+    for protocol, tag, label in README_ROWS:
+        runs = next((g for k, g in groups.items() if k[0] == dataset and k[3] == protocol and k[4] == tag), {})
+        if not runs:
+            continue
+        cells = []
+        for m in README_MODELS:
+            f1 = [r["test"]["macro_f1"] for r in runs.get(m, []) if r.get("test")]
+            cells.append("" if not f1 else f"{f1[0]:.3f}" if len(set(f1)) == 1 else _ms(f1))
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def with_readme_table(text: str, table: str) -> str:
+    """``text`` (README.md) with the block between the markers replaced by ``table``."""
+    if README_START not in text or README_END not in text:
+        raise ValueError(f"README has no {README_START} ... {README_END} block")
+    head, rest = text.split(README_START, 1)
+    return f"{head}{README_START}\n{table}\n{README_END}{rest.split(README_END, 1)[1]}"
+
+
+def build(results_dir: Path, *, references: dict[str, dict] | None = None, all_datasets: bool = False) -> str:
+    refs = _reference_ids() if references is None else references
+    groups, transfer, unlisted = _collect(results_dir, refs, all_datasets)
     lines = ["# Leaderboard", "",
              "Scores on the physical signal (dataset generation version 2: modal housing path, manufacturing "
              "transmission error, physical noise; docs/physical-signal.md). Results measured on the former flat-path "
@@ -248,17 +288,27 @@ def main(argv=None) -> int:
     p.add_argument("--check", action="store_true", help="exit 1 if --out is not up to date")
     p.add_argument("--all-datasets", action="store_true",
                    help="also list results on builds that are not a shipped recipe's reference build")
+    p.add_argument("--readme", default=None,
+                   help="README whose reference-benchmark table (between the leaderboard:default markers) is "
+                        "rewritten from the same results (default: the repository's README.md when --results and "
+                        "--out are the defaults)")
     args = p.parse_args(argv)
     text = build(Path(args.results), all_datasets=args.all_datasets)
-    out = Path(args.out)
+    outputs = {Path(args.out): text}
+    if args.readme is None and args.results == p.get_default("results") and args.out == p.get_default("out"):
+        args.readme = str(REPO / "README.md")
+    if args.readme and not args.all_datasets:
+        readme = Path(args.readme)
+        outputs[readme] = with_readme_table(readme.read_text(), readme_table(Path(args.results)))
     if args.check:
-        current = out.read_text() if out.is_file() else ""
-        if current != text:
-            print(f"{out} is out of date; run scripts/make_leaderboard.py", file=sys.stderr)
+        stale = [str(path) for path, new in outputs.items() if (path.read_text() if path.is_file() else "") != new]
+        if stale:
+            print(f"{', '.join(stale)} out of date; run scripts/make_leaderboard.py", file=sys.stderr)
             return 1
         return 0
-    out.write_text(text)
-    print(f"wrote {out}")
+    for path, new in outputs.items():
+        path.write_text(new)
+        print(f"wrote {path}")
     return 0
 
 

@@ -131,7 +131,8 @@ def test_walkthrough_runs_as_written(tmp_path):
     results = list((work / "runs" / "rig-results").glob("*_transfer-rig_seed0.json"))
     assert len(results) == 1
     board = (work / "runs" / "rig-results" / "LEADERBOARD.md").read_text()
-    assert "Transfer (train on simulation, test on measurement)" in board and "rig-sim" in board
+    assert "Transfer (train on simulation, test on measurement)" in board
+    assert any(line.startswith("| wdcnn") and "rig-sim" in line for line in board.splitlines())  # the transfer row
     # nothing written into the tracked baselines/ (its results and LEADERBOARD.md)
     assert _digests(work / "baselines") == tracked
     assert cpu < CPU_BUDGET_S, f"the walk-through took {cpu:.0f} s of CPU; keep it under {CPU_BUDGET_S:g} s"
