@@ -326,7 +326,6 @@ def call_portable(fn, args: tuple = (), kwargs: dict | None = None, *, workers: 
     try:
         return future.result()
     except BaseException:
-        if not future.done():  # interrupted while it runs: no worker goes on
-            future.cancel()
+        if not future.done():  # interrupted while it runs: no worker goes on (loky fails the future itself)
             shutdown_portable_executor(kill_workers=True)
         raise

@@ -124,8 +124,8 @@ class LokyBackend(Backend):
             for future in as_completed(futures):
                 yield future.result()
         except BaseException:  # an error, an interruption, or the caller stopped reading: no worker goes on
-            for future in futures:
-                future.cancel()
+            # loky fails the pending futures itself; a future cancelled first breaks its manager thread
+            # (InvalidStateError), which then never stops the workers and exit waits on them forever
             shutdown_portable_executor(kill_workers=True)
             raise
 

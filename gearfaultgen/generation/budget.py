@@ -38,12 +38,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .._validation import ConfigError
+from .recipe import MAX_RUNS  # the cap lives with the recipe checks that enforce it
 
 __all__ = ["MAX_RUNS", "MAX_RUN_DURATION_S", "Budget", "check_budget", "check_recipe_size", "estimate_budget",
            "format_bytes", "format_duration", "parse_bytes"]
 
 MAX_RUN_DURATION_S = 600.0  # ten minutes of signal per run: longer than any recording a rig campaign keeps
-MAX_RUNS = 1_000_000
 _SHARD_OVERHEAD_BYTES = 16_000
 _BASELINE_BYTES = 300e6
 _BYTES_PER_RECORDED_SAMPLE = 160.0
@@ -175,7 +175,10 @@ def estimate_budget(recipe, n_channels: int, n_shards: int) -> Budget:
         steps = (run.duration_s + warmup) / cfg.solver.time_step_s
         cpus.append(steps * _STEP_SECONDS_21_DOF * 3 * (cfg.planets + 3) / 21 + _RUN_OVERHEAD_S)
     cpu = sum(cpus) / len(cpus)
-    expected_run, overhead = _probe_bytes(recipe, n_channels, n, max(1, per_shard)) if n_runs else (0.0, 0.0)
+    try:
+        expected_run, overhead = _probe_bytes(recipe, n_channels, n, max(1, per_shard)) if n_runs else (0.0, 0.0)
+    except OSError:  # the temporary folder is full, read-only or the file-size limit is low: the bound instead
+        expected_run, overhead = float(per_run), float(_SHARD_OVERHEAD_BYTES)
     expected = (n_runs * expected_run + n_shards * overhead + n_runs * _MANIFEST_BYTES_PER_RUN + _CARD_BYTES)
     return Budget(n_runs=n_runs, n_shards=n_shards, samples_per_run=n, bytes_per_run=int(per_run),
                   dataset_bytes=int(dataset), worker_memory_bytes=int(memory), cpu_seconds_per_run=float(cpu),

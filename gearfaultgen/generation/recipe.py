@@ -56,7 +56,6 @@ from .._toml import read_toml
 from .._validation import ConfigError, check_choice, check_integer, check_keys, check_positive, check_type
 from ..config import MAX_SAMPLE_RATE_HZ, MAX_SAMPLES_PER_RUN
 from ._recipe_physics import LOCATION_FRACTIONS, check_class_physics, fault_frequency_hz
-from .budget import MAX_RUNS
 from .distributions import Distribution, parse_distribution
 
 
@@ -157,9 +156,12 @@ _TOP_KEYS = ("name", "description", "rationale", "seed", "base", "runs_per_class
 # so rewording it never changes a dataset's identity or makes a resumed build refuse its shards.
 _DOC_ONLY_KEYS = ("rationale",)
 # Upper bounds of the recipe's counts, refused at parse time (`runs_per_class = 1000000000` used to run for a
-# minute into a MemoryError). Runs per class: the dataset cap MAX_RUNS (gearfaultgen.generation.budget).
+# minute into a MemoryError). Runs per class: the dataset cap MAX_RUNS (a million runs: shards, manifest
+# and card stay workable, and no campaign a rig could record comes near it).
 #: The root seed: any integer that fits a signed 64-bit integer, wherever it is stored.
 MAX_SEED = 2**63 - 1
+#: Runs per dataset (``runs_per_class`` and each class's ``runs``).
+MAX_RUNS = 1_000_000
 #: Runs per shard: a worker holds a whole shard in memory (budget.py), and shards of a few to a few hundred
 #: runs keep resuming fine-grained; 10000 is far past any useful size.
 MAX_RUNS_PER_SHARD = 10_000
