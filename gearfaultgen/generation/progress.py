@@ -117,7 +117,7 @@ class EstimateTracker:
             basis = "plan"
             per_run, wall_per_run, startup = b.cpu_seconds_per_run, b.cpu_seconds_per_run, b.startup_cpu_seconds
         cpu = self.todo_runs * per_run + startup * self.workers
-        ratio = self._written / self._expected_written if self._expected_written > 0 else 1.0
+        ratio = self._written / self._expected_written if self._written > 0 and self._expected_written > 0 else 1.0
         pending = sum(b.expected_shard_bytes(k) for k in self.todo.values()) - self._expected_written
         shards_planned = b.n_runs * b.expected_bytes_per_run + b.n_shards * b.expected_shard_overhead_bytes
         other = max(0.0, b.expected_dataset_bytes - shards_planned)  # manifest and card
