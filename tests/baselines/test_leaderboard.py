@@ -83,3 +83,14 @@ def test_imbalance_run_selection(tmp_path):
     assert set(imb) <= set(bal) and sum(label[r] == "healthy" for r in imb) == n_h
     with pytest.raises(ValueError, match="healthy"):
         _load("imbalance_experiment").choose_runs(root, "split", ratio=10, seed=0, healthy="normal")
+
+
+def test_readme_table_and_leaderboard_are_generated_from_the_results():
+    """README's reference-benchmark table and LEADERBOARD.md are what scripts/make_leaderboard.py makes of the
+    committed results (no hand-copied number): regenerate with `make leaderboard` after adding results."""
+    lb = _load("make_leaderboard")
+    results = REPO / "baselines" / "results"
+    readme = (REPO / "README.md").read_text()
+    assert readme == lb.with_readme_table(readme, lb.readme_table(results))
+    assert (REPO / "baselines" / "LEADERBOARD.md").read_text() == lb.build(results)
+    assert "| `split` (in-distribution) | 0.825 |" in lb.readme_table(results)  # physics_lr on the reference build
