@@ -348,6 +348,10 @@ class OperatingPoint:
         return self.input_speed_rad_s / (2 * math.pi)
 
 
+#: ``mesh.contact_model`` values (:class:`MeshSettings`).
+CONTACT_MODELS = ("lumped", "tooth_pairs")
+
+
 @dataclass(frozen=True)
 class MeshSettings:
     """Mesh model choice and mesh nonlinearities."""
@@ -361,9 +365,13 @@ class MeshSettings:
     manufacturing_errors: bool = _f(True, "manufacturing_errors",
                                     doc="add the grade's transmission error (profile harmonics and runout)")
     tip_relief_m: float = _f(0.0, "tip_relief_um", "m", 1e-6, doc="linear tip relief depth C_a of every tooth")
+    contact_model: str = _f("lumped", "contact_model",
+                            doc="'lumped': one spring per mesh (the pairs' summed stiffness, relief as an unloaded "
+                                "TE); 'tooth_pairs': each tooth pair in unilateral contact with its own separation")
 
     def __post_init__(self) -> None:
         check_type(*_user(self, "stiffness_model"), str, "a model name")
+        check_choice(*_user(self, "contact_model"), CONTACT_MODELS)
         check_range(*_user(self, "damping_ratio"), 0.0, 1.0)
         check_nonnegative(*_user(self, "backlash_m"))
         check_nonnegative(*_user(self, "transmission_error_m"))
@@ -683,6 +691,8 @@ class GearboxConfig:
                 out["fault"].pop(f.metadata["toml"][0])
         if self.operating.initial_carrier_angle_rad == 0.0:  # added later: written only when set (as above)
             out["operating"].pop("initial_carrier_angle_deg")
+        if self.mesh.contact_model == "lumped":  # added later: written only when set (recipe digests keep their values)
+            out["mesh"].pop("contact_model")
         return out
 
     def to_toml(self) -> str:

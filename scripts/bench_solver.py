@@ -25,7 +25,12 @@ Setup: paper-4p with the potential-energy mesh stiffness, time-varying needle be
   ``gearfaultgen simulate --out`` runs: default outputs, dynamics streamed into the run file) against
   ``cli_in_memory_peak_mb``, ``simulate(cfg)`` with the default outputs in memory.
 
-``python scripts/bench_solver.py --memory`` runs only the memory measurements.
+- ``pair_contact_cost_ratio``: CPU time per step in the step loop with tooth-pair contact
+  (``mesh.contact_model = "tooth_pairs"``) over the lumped mesh, same config otherwise, interleaved, best of 5:
+  the preset as shipped (grade-6 errors, its light load) and at 1500 N m with 8 um tip relief (target <= 1.5).
+
+``python scripts/bench_solver.py --memory`` runs only the memory measurements, ``--pairs`` only the tooth-pair
+contact cost.
 
 Prints a human-readable summary and, last, one JSON line with ``us_per_step``, ``realtime_factor``,
 ``speedup_vs_solve_ivp``, ``peak_mb`` (and further details).
@@ -167,7 +172,53 @@ def memory() -> dict:
                 cli_streamed_above_baseline_mb=round(cli["above_baseline"], 1))
 
 
+def pair_contact_cost(repeats: int = 5, span: float = 0.2) -> dict:
+    """Step-loop CPU per step, tooth-pair contact over the lumped mesh (best of ``repeats``, interleaved)."""
+    import gearfaultgen.dynamics.simulate as sim
+    from gearfaultgen import load_config
+    from gearfaultgen.dynamics import simulate_dynamics
+
+    run_kernel = sim.run_kernel
+    loop = []
+
+    def timed(*args):
+        c = time.process_time()
+        out = run_kernel(*args)
+        loop.append(time.process_time() - c)
+        return out
+
+    cases = {"paper-4p": {}, "paper-4p 1500 N m, 8 um relief": {"operating.load_torque_nm": 1500.0,
+                                                               "mesh.tip_relief_um": 8.0}}
+    out = {}
+    for name, overrides in cases.items():
+        best = {}
+        for model in ("lumped", "tooth_pairs"):  # compile first
+            simulate_dynamics(load_config("paper-4p").with_overrides({**overrides, "mesh.contact_model": model,
+                                                                       "solver.warmup_s": 0.0}), duration_s=0.001)
+        for _ in range(repeats):
+            for model in ("lumped", "tooth_pairs"):
+                cfg = load_config("paper-4p").with_overrides({**overrides, "mesh.contact_model": model,
+                                                              "solver.warmup_s": 0.0})
+                loop.clear()
+                sim.run_kernel = timed
+                try:
+                    simulate_dynamics(cfg, duration_s=span, store_states=False)
+                finally:
+                    sim.run_kernel = run_kernel
+                per_step = sum(loop) / (span / cfg.solver.time_step_s) * 1e6
+                best[model] = min(best.get(model, np.inf), per_step)
+        out[name] = dict(lumped_us_per_step=round(best["lumped"], 3), tooth_pairs_us_per_step=round(best["tooth_pairs"], 3),
+                         ratio=round(best["tooth_pairs"] / best["lumped"], 3))
+        print(f"tooth-pair contact, {name}: {best['tooth_pairs']:.2f} us/step against {best['lumped']:.2f} lumped "
+              f"({out[name]['ratio']:.2f} x; step loop CPU, best of {repeats})")
+    return out
+
+
 def main() -> None:
+    if "--pairs" in sys.argv[1:]:
+        cost = pair_contact_cost()
+        print(json.dumps(dict(pair_contact=cost, targets=dict(pair_contact_cost_ratio=1.5))))
+        return
     if "--memory" in sys.argv[1:]:
         mem = memory()
         print(json.dumps(dict(mem, targets=dict(peak_mb=200, cli_streamed_peak_mb=300))))
@@ -274,7 +325,9 @@ def main() -> None:
     # 4) peak memory of a 10 s run in a fresh process (default outputs in memory and streamed to HDF5, and the
     # dataset pipeline's store_states=False)
     mem = memory()
+    pairs = pair_contact_cost()
     out = dict(us_per_step=round(us_per_step, 3), realtime_factor=round(realtime, 3),
+               pair_contact_cost_ratio=max(v["ratio"] for v in pairs.values()), pair_contact=pairs,
                speedup_vs_solve_ivp=round(speedup, 1), speedup_vs_solve_ivp_whole_call=round(speedup_whole, 1),
                **mem,
                antialias_cost_ratio=round(aa_cost[True], 3), antialias_cost_ratio_store_states_false=round(aa_cost[False], 3),
@@ -285,7 +338,7 @@ def main() -> None:
                converged_rms_diff={f"{b:.4g}": round(v, 5) for b, v in conv.items()},
                ivp_dte_error=round(err_ivp, 5), newmark_dte_error=round(err_nm, 5),
                targets=dict(us_per_step=10, realtime_factor=1, speedup_vs_solve_ivp=50, peak_mb=200,
-                            cli_streamed_peak_mb=300, converged_rms_diff=0.02))
+                            cli_streamed_peak_mb=300, converged_rms_diff=0.02, pair_contact_cost_ratio=1.5))
     print(json.dumps(out))
 
 

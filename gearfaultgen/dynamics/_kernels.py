@@ -89,6 +89,13 @@ class MeshArrays(NamedTuple):
     te_nu: np.ndarray       # (J,) orders of the sinusoidal terms, per mesh cycle
     te_a: np.ndarray        # (P, J) A cos(phi)
     te_b: np.ndarray        # (P, J) A sin(phi)
+    # tooth-pair contact (empty: the lumped mesh): M engagement slots on the stiffness grid (gearfaultgen.mesh.pairs)
+    pair_k: np.ndarray = np.zeros((0, 0))       # (M, L) single-pair stiffness of each slot, N/m
+    pair_gap: np.ndarray = np.zeros((0, 0))     # (M, L) unloaded separation of each slot's pair (relief, pit), m
+    pair_c_per_k: np.ndarray = np.zeros(0)      # (P,) damping of a pair per unit of its stiffness, s
+    pair_engaged: int = 0                       # slots 0 .. pair_engaged-1 move on by one slot at each cycle start
+    pair_roll: np.ndarray = np.zeros((0, 0))    # (M, L) roll position of each slot's pair, base pitches (-1: none)
+    pair_eps: np.ndarray = np.zeros(0)          # (P,) contact ratio: a pair is in the zone while 0 <= roll < eps
 
 
 class BearingArrays(NamedTuple):
@@ -153,6 +160,9 @@ class State(NamedTuple):
     v: np.ndarray           # (n,)
     a: np.ndarray           # (n,)
     contact: np.ndarray     # (P,) int64 mesh contact state: 1 drive side, -1 back side, 0 separated
+    pair_on: np.ndarray = np.zeros((0, 0), dtype=np.int64)  # (P, M) tooth-pair contact: slot in contact (1) or not
+    contact_stats: np.ndarray = np.zeros((0, 3))  # (P, 3) steps without drive-side contact, min pair force (N),
+    #                                               steps in back-side contact; accumulated when it has P rows
 
 
 class Records(NamedTuple):
@@ -254,6 +264,44 @@ def mesh_state(x, om, mpr, mesh, te_sc, kp, e, edot):
             ed += (r1 - r0) * k_samples * mpr * om
         e[p] = ep
         edot[p] = ed
+
+
+def pair_state(x, om, mpr, mesh, kpm, gpm, gdm):
+    """Stiffness ``kpm``, separation ``gpm`` and separation rate ``gdm`` (P, M) of every engagement slot of every
+    mesh at mesh position ``x``, filled in place: :attr:`MeshArrays.pair_k` and ``pair_gap`` interpolated as the
+    lumped stiffness (same grid, period and lead ``k_phase``). Between the last sample of a cycle and the first of
+    the next, the pair of engagement slot ``m < pair_engaged`` is found in slot ``m + 1`` (it entered one cycle
+    earlier than the next cycle's slot m), so each pair is interpolated with itself. A pair outside its contact
+    zone (interpolated roll ``< 0`` or ``>= pair_eps``) has no stiffness: it leaves exactly at the tip."""
+    pair_k, pair_gap, k_offsets, k_period, k_samples = mesh.pair_k, mesh.pair_gap, mesh.k_offsets, mesh.k_period, \
+        mesh.k_samples
+    n_slot = pair_k.shape[0]
+    n_eng = mesh.pair_engaged
+    rate = k_samples * mpr * om
+    for p in range(k_period.shape[0]):
+        j, j1, fr = periodic_interval((x + mesh.k_phase[p]) * k_samples, k_period[p] * k_samples)
+        o = k_offsets[p]
+        wrap = j1 % k_samples == 0
+        for m in range(n_slot):
+            m1 = m
+            if wrap and m < n_eng:
+                m1 = m + 1
+            k1 = 0.0
+            g1 = 0.0
+            r1 = -1.0
+            if m1 < n_eng or m >= n_eng:
+                k1 = pair_k[m1, o + j1]
+                g1 = pair_gap[m1, o + j1]
+                r1 = mesh.pair_roll[m1, o + j1]
+            g0 = pair_gap[m, o + j]
+            r0 = mesh.pair_roll[m, o + j]
+            roll = r0 * (1.0 - fr) + r1 * fr
+            if r0 < 0.0 or roll >= mesh.pair_eps[p]:
+                kpm[p, m] = 0.0
+            else:
+                kpm[p, m] = pair_k[m, o + j] * (1.0 - fr) + k1 * fr
+            gpm[p, m] = g0 * (1.0 - fr) + g1 * fr
+            gdm[p, m] = (g1 - g0) * rate
 
 
 def lu_solve(A, b, piv, x, n):
@@ -404,6 +452,17 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
     te_sc = np.empty((2, te_nu.shape[0]))
     dw = np.empty(n_p)
     new_contact = np.empty(n_p, dtype=np.int64)
+    # tooth-pair contact: M slots per mesh (none: the lumped mesh)
+    n_slot = mesh.pair_k.shape[0]
+    pairs = n_slot > 0
+    pair_ck = mesh.pair_c_per_k
+    pair_on = state.pair_on
+    stats = state.contact_stats
+    keep_stats = stats.shape[0] == n_p
+    kpm = np.zeros((n_p, max(n_slot, 1)))
+    gpm = np.zeros((n_p, max(n_slot, 1)))
+    gdm = np.zeros((n_p, max(n_slot, 1)))
+    new_on = np.zeros((n_p, max(n_slot, 1)), dtype=np.int64)
     kb = np.empty((n_pl, 3))
     n_bad = 0
     r = 0
@@ -413,6 +472,8 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
         phi = angle0 + phi
         x = mpr * phi
         mesh_state(x, om, mpr, mesh, te_sc, kp, e, edot)
+        if pairs:
+            pair_state(x, om, mpr, mesh, kpm, gpm, gdm)
         for k in range(n):
             w[k] = a1 * q[k] + a4 * v[k] + a5 * a[k]
         if om != om_prev:  # speed-dependent parts, rebuilt only when the speed changes
@@ -483,8 +544,17 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
             for p in range(n_p):
                 if contact[p] == 0:
                     continue
-                kk = kp[p] + a1 * mesh_c[p]
-                fp = kp[p] * (e[p] + contact[p] * bl) + mesh_c[p] * (edot[p] + dw[p])
+                if pairs and contact[p] == 1:  # the pairs in contact, each k_m (delta - e - b - g_m) + c_m (...)'
+                    kk = 0.0
+                    fp = 0.0
+                    for m in range(n_slot):
+                        if pair_on[p, m] != 0:
+                            cm = pair_ck[p] * kpm[p, m]
+                            kk += kpm[p, m] + a1 * cm
+                            fp += kpm[p, m] * (e[p] + bl + gpm[p, m]) + cm * (edot[p] + gdm[p, m] + dw[p])
+                else:
+                    kk = kp[p] + a1 * mesh_c[p]
+                    fp = kp[p] * (e[p] + contact[p] * bl) + mesh_c[p] * (edot[p] + dw[p])
                 for mi in range(6):
                     ii = mesh_idx[p, mi]
                     vi = mesh_val[p, mi]
@@ -492,14 +562,28 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
                     for mj in range(6):
                         A[ii, mesh_idx[p, mj]] += vi * kk * mesh_val[p, mj]
             _linear_solve(A, rr, nc, n_pl, qn, X, piv)
-            if bl <= 0.0:
+            if bl <= 0.0 and not pairs:
                 break
             same = True
             for p in range(n_p):
                 s = -e[p]
                 for m in range(6):
                     s += mesh_val[p, m] * qn[mesh_idx[p, m]]
-                new_contact[p] = 1 if s > bl else (-1 if s < -bl else 0)
+                if pairs:  # a pair is in contact while its force (spring and damper) pushes
+                    sd = a1 * (s + e[p]) - dw[p] - edot[p]  # rate of delta - e at t_{n+1}
+                    drive = 0
+                    for m in range(n_slot):
+                        on = 0
+                        if kpm[p, m] > 0.0:
+                            fm = kpm[p, m] * (s - bl - gpm[p, m]) + pair_ck[p] * kpm[p, m] * (sd - gdm[p, m])
+                            on = 1 if fm > 0.0 else 0
+                        new_on[p, m] = on
+                        drive += on
+                        if on != pair_on[p, m]:
+                            same = False
+                    new_contact[p] = 1 if drive > 0 else (-1 if s < -bl else 0)
+                else:
+                    new_contact[p] = 1 if s > bl else (-1 if s < -bl else 0)
                 if new_contact[p] != contact[p]:
                     same = False
             if same:
@@ -514,6 +598,8 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
                 small = dmax <= tol
             for p in range(n_p):
                 contact[p] = new_contact[p]
+                for m in range(n_slot):
+                    pair_on[p, m] = new_on[p, m]
             if small:
                 break
             for k in range(n):
@@ -539,9 +625,24 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
                 sv += mesh_val[p, m] * v[mesh_idx[p, m]]
             if abs(s) > runaway:
                 return STATUS_RUNAWAY, i0 + i + 1, n_bad
+            fsum = 0.0
+            if pairs and contact[p] == 1:
+                for m in range(n_slot):
+                    if pair_on[p, m] != 0:
+                        fm = kpm[p, m] * (s - e[p] - bl - gpm[p, m]) + pair_ck[p] * kpm[p, m] * (sv - edot[p] - gdm[p, m])
+                        fsum += fm
+                        if keep_stats and fm < stats[p, 1]:
+                            stats[p, 1] = fm
+            if keep_stats:
+                if contact[p] != 1:
+                    stats[p, 0] += 1.0
+                if contact[p] == -1:
+                    stats[p, 2] += 1.0
             if rec:
                 rec_dte[p, r] = s
-                if contact[p] != 0:
+                if pairs and contact[p] == 1:
+                    rec_force[p, r] = fsum
+                elif contact[p] != 0:
                     rec_force[p, r] = kp[p] * (s - e[p] - contact[p] * bl) + mesh_c[p] * (sv - edot[p])
                 else:
                     rec_force[p, r] = 0.0
@@ -588,9 +689,10 @@ def _compiled_constants():
 
 
 #: Functions compiled for the numba kernel (each sees the compiled versions of the others).
-_COMPILED = ("_carrier_motion", "periodic_interval", "mesh_state", "lu_solve", "solve_arrow", "newmark_loop")
+_COMPILED = ("_carrier_motion", "periodic_interval", "mesh_state", "pair_state", "lu_solve", "solve_arrow",
+             "newmark_loop")
 #: Small helpers inlined into their callers at numba-IR level (as if written in place).
-_INLINED = ("_carrier_motion", "periodic_interval", "mesh_state")
+_INLINED = ("_carrier_motion", "periodic_interval", "mesh_state", "pair_state")
 _numba_cache: dict = {}
 
 

@@ -25,8 +25,8 @@ from .dofs import CARRIER_U, SUN_U
 from .excitation import build_transmission_error
 from .model import PlanetaryModel, build_model, rigid_mode
 
-__all__ = ["Prepared", "bearing_stiffness_at", "default_stiffness", "initial_acceleration", "initial_state", "kernel_inputs", "mesh_arrays",
-           "motion", "prepare"]
+__all__ = ["Prepared", "bearing_stiffness_at", "default_stiffness", "initial_acceleration", "initial_pair_contact",
+           "initial_state", "kernel_inputs", "mesh_arrays", "motion", "prepare"]
 
 BEARING_TABLE_SAMPLES = 32
 
@@ -52,6 +52,8 @@ class Prepared:
     excitation: object = None        # :class:`.excitation.TransmissionError` (None without the dynamics)
     bearing_defect: BearingDefect | None = None
     defect_table: DefectTable | None = None   # stiffness of the defective bearing (kernel: BearingArrays.defect_*)
+    pairs: object = None             # :class:`gearfaultgen.mesh.pairs.PairTables` (tooth-pair contact), else None
+    pair_gap: np.ndarray | None = None  # (M, L) unloaded separation of each slot's pair (relief, pit), m
 
 
 def default_stiffness(config):
@@ -170,10 +172,37 @@ def prepare(config, *, stiffness=None, need_dynamics: bool = True, rng=None,
                     defect_tab.rate[1] = cage_per_rad
     k_mean_matrix = model.stiffness(k_mean, _bearing_blocks(tab))
     excitation = build_transmission_error(config, model, stiffness, rng) if need_dynamics else None
+    pairs = gap = None
+    if need_dynamics and config.mesh.contact_model == "tooth_pairs":
+        pairs, gap = _pair_tables(config, stiffness)
     return Prepared(model=model, stiffness=stiffness, bearing_tab=tab, k_mean_matrix=k_mean_matrix, f0=f0,
                     f_acc=f_acc, rigid=rigid, carrier_speed=carrier_speed, mesh_per_rad=mesh_per_rad,
                     cage_per_rad=cage_per_rad, sun_torque_n_m=t_s, carrier_torque_n_m=t_c, r_bs=r_bs, r_c=r_c,
-                    excitation=excitation, bearing_defect=defect, defect_table=defect_tab)
+                    excitation=excitation, bearing_defect=defect, defect_table=defect_tab, pairs=pairs, pair_gap=gap)
+
+
+def _pair_tables(config, stiffness):
+    """The engagement-slot tables of ``config`` (:mod:`gearfaultgen.mesh.pairs`) and each slot's unloaded
+    separation: the fault's pit plus the tip relief at the pair's roll position
+    (:func:`.excitation.tip_relief_separation`)."""
+    from ..mesh.pairs import build_pair_tables
+    from .excitation import tip_relief_separation
+
+    if stiffness.samples_per_cycle < 8 or not all(math.isfinite(e) for e in stiffness.contact_ratio):
+        raise ConfigError("`mesh.contact_model` = \"tooth_pairs\" needs gear-geometry mesh stiffness tables (the "
+                          "single-pair stiffness of each tooth pair); the given stiffness set is constant: use "
+                          "`mesh.contact_model = \"lumped\"`")
+    pairs = build_pair_tables(config, stiffness)
+    gap = pairs.pit.copy()
+    c_a = config.mesh.tip_relief_m
+    if c_a > 0:
+        n_pl = config.planets
+        for p in range(stiffness.n_pairs):
+            sl = slice(int(stiffness.offsets[p]), int(stiffness.offsets[p + 1]))
+            eps = pairs.contact_ratio[0 if p < n_pl else 1]
+            gap[:, sl] += tip_relief_separation(pairs.roll[:, sl], eps, c_a)
+    gap.setflags(write=False)
+    return pairs, gap
 
 
 def bearing_stiffness_at(prep: Prepared, phi) -> np.ndarray:
@@ -226,6 +255,12 @@ def mesh_arrays(prep: Prepared) -> _kernels.MeshArrays:
     else:
         n_p = st.n_pairs
         te = dict(te_nu=np.zeros(0), te_a=np.zeros((n_p, 0)), te_b=np.zeros((n_p, 0)), te_values=np.zeros(0))
+    if prep.pairs is not None:
+        te = dict(te, pair_k=np.ascontiguousarray(prep.pairs.values, dtype=float),
+                  pair_gap=np.ascontiguousarray(prep.pair_gap, dtype=float),
+                  pair_c_per_k=np.ascontiguousarray(model.mesh_damping / st.mean(), dtype=float),
+                  pair_engaged=int(prep.pairs.engaged), pair_roll=np.ascontiguousarray(prep.pairs.roll, dtype=float),
+                  pair_eps=_pair_eps(prep))
     return _kernels.MeshArrays(
         idx=model.mesh_idx, val=model.mesh_val, damping=model.mesh_damping.copy(),
         k_values=np.ascontiguousarray(st.values, dtype=float), k_offsets=np.ascontiguousarray(st.offsets, dtype=np.int64),
@@ -267,20 +302,68 @@ def _defect_arrays(prep: Prepared) -> dict:
 
 def _t0_system(config, prep: Prepared):
     """Stiffness at t = 0 and the load including the transmission-error and backlash offsets of the meshes
-    (all in drive-side contact) and the damping force of the TE rate (the system starts at rest)."""
+    (all in drive-side contact) and the damping force of the TE rate (the system starts at rest).
+
+    With tooth-pair contact: the pairs in contact at the static equilibrium (:func:`initial_pair_contact`),
+    each with its own separation."""
     model = prep.model
     st = prep.stiffness
     angle0 = float(config.operating.initial_carrier_angle_rad)
     x0 = prep.mesh_per_rad * angle0
-    k_t0 = st.evaluate(x0)
-    k = model.stiffness(k_t0, _t0_blocks(prep, angle0), omega=prep.carrier_speed)
     m = config.mesh
     e, edot = _te_at(prep, x0)
     d = model.mesh_vectors()
-    offset = d.T @ (k_t0 * (e + m.backlash_m))
     _, _, al = _kernels.carrier_motion(0.0, motion(config, prep, 0.0, 1.0))
-    f = prep.f0 + al * prep.f_acc + offset
-    return k, f, d.T @ (model.mesh_damping * edot)
+    blocks = _t0_blocks(prep, angle0)
+    if prep.pairs is None:
+        k_t0 = st.evaluate(x0)
+        k = model.stiffness(k_t0, blocks, omega=prep.carrier_speed)
+        offset = d.T @ (k_t0 * (e + m.backlash_m))
+        f = prep.f0 + al * prep.f_acc + offset
+        return k, f, d.T @ (model.mesh_damping * edot)
+    kpm, gpm, gdm = _pair_state_at(prep, x0)
+    c_per_k = model.mesh_damping / st.mean()
+    on = kpm > 0
+    for _ in range(4 * kpm.shape[1] + 4):  # active set: the pairs whose static force pushes
+        k_mesh = np.where(on, kpm, 0.0).sum(axis=1)
+        offset = np.where(on, kpm * (e[:, None] + m.backlash_m + gpm), 0.0).sum(axis=1)
+        k = model.stiffness(k_mesh, blocks, omega=prep.carrier_speed)
+        f = prep.f0 + al * prep.f_acc + d.T @ offset
+        q = np.linalg.lstsq(k, f, rcond=None)[0]
+        delta = d @ q
+        new = (kpm > 0) & (kpm * (delta[:, None] - e[:, None] - m.backlash_m - gpm) > 0)
+        if np.array_equal(new, on):
+            break
+        on = new
+    fd = np.where(on, c_per_k[:, None] * kpm * (edot[:, None] + gdm), 0.0).sum(axis=1)
+    return k, f, d.T @ fd, on.astype(np.int64)
+
+
+def _pair_eps(prep: Prepared) -> np.ndarray:
+    """(P,) contact ratio of each mesh (sun-planet meshes first)."""
+    n_pl = prep.model.planets
+    return np.array([prep.pairs.contact_ratio[0 if p < n_pl else 1] for p in range(2 * n_pl)], dtype=float)
+
+
+def initial_pair_contact(config, prep: Prepared) -> np.ndarray:
+    """(P, M) int64: the engagement slots in contact at the static equilibrium at t = 0 (tooth-pair contact)."""
+    return _t0_system(config, prep)[3]
+
+
+def _pair_state_at(prep: Prepared, x0: float):
+    """Slot stiffness, separation and separation rate (P, M) at mesh position ``x0``, as the kernel takes them."""
+    st = prep.stiffness
+    n_p, n_slot = st.n_pairs, prep.pairs.n_slots
+    kpm, gpm, gdm = np.zeros((n_p, n_slot)), np.zeros((n_p, n_slot)), np.zeros((n_p, n_slot))
+    mesh = _kernels.MeshArrays(
+        idx=np.zeros((n_p, 6), dtype=np.int64), val=np.zeros((n_p, 6)), damping=np.zeros(n_p),
+        k_values=st.values, k_offsets=np.asarray(st.offsets, dtype=np.int64),
+        k_period=np.asarray(st.period_cycles, dtype=np.int64), k_samples=int(st.samples_per_cycle),
+        k_phase=np.asarray(st.phase_cycles, dtype=float), te_values=np.zeros(0), te_nu=np.zeros(0),
+        te_a=np.zeros((n_p, 0)), te_b=np.zeros((n_p, 0)), pair_k=prep.pairs.values, pair_gap=prep.pair_gap,
+        pair_engaged=int(prep.pairs.engaged), pair_roll=prep.pairs.roll, pair_eps=_pair_eps(prep))
+    _kernels.pair_state(x0, prep.carrier_speed, prep.mesh_per_rad, mesh, kpm, gpm, gdm)
+    return kpm, gpm, gdm
 
 
 def _te_at(prep: Prepared, x0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -324,12 +407,12 @@ def initial_state(prep: Prepared, config=None) -> np.ndarray:
         k = model.stiffness(prep.stiffness.evaluate(0.0), _t0_blocks(prep), omega=prep.carrier_speed)
         f = prep.f0
     else:
-        k, f, _ = _t0_system(config, prep)
+        k, f = _t0_system(config, prep)[:2]
     q = np.linalg.lstsq(k, f, rcond=None)[0]
     return q - q[CARRIER_U] * prep.rigid
 
 
 def initial_acceleration(config, prep: Prepared, q: np.ndarray) -> np.ndarray:
     """M^-1 (F - K q + C_mesh e') at t = 0 with the system at rest."""
-    k, f, fdamp = _t0_system(config, prep)
+    k, f, fdamp = _t0_system(config, prep)[:3]
     return (f - k @ q + fdamp) / prep.model.mass

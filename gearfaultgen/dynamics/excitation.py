@@ -91,7 +91,7 @@ import numpy as np
 from .._validation import ConfigError
 
 __all__ = ["DEFAULT_SEED", "TransmissionError", "build_transmission_error", "iso1328_round",
-           "iso1328_tolerances"]
+           "iso1328_tolerances", "tip_relief_separation"]
 
 #: Seed of the generator used for the random TE phases when no generator is passed.
 DEFAULT_SEED = 1328
@@ -207,6 +207,18 @@ def _relief_table(config, stiffness, pair_index: int, pair: str, c_a: float) -> 
     return num / np.where(den > 0, den, 1.0)
 
 
+def tip_relief_separation(roll, contact_ratio: float, c_a: float) -> np.ndarray:
+    """Separation (m) that a linear long tip relief of depth ``c_a`` on both gears gives a tooth pair at roll
+    positions ``roll`` (base pitches from its entry into contact; negative: no pair, 0 returned):
+    ``d(s) = C_a (max(0, 1 - s/L) + max(0, 1 - (eps - s)/L))`` with ``L = eps - 1`` (the module docstring);
+    beyond ``eps`` its linear continuation (the kernel interpolates up to the tip with it)."""
+    roll = np.asarray(roll, dtype=float)
+    eps = float(contact_ratio)
+    length = max(eps - 1.0, 1e-6)
+    d = c_a * (np.maximum(0.0, 1.0 - roll / length) + np.maximum(0.0, 1.0 - (eps - roll) / length))
+    return np.where(roll >= 0.0, d, 0.0)
+
+
 def build_transmission_error(config, model, stiffness, rng: np.random.Generator | None = None) -> TransmissionError:
     """The TE terms of ``config`` for ``model`` (planet angles, pressure angles) and ``stiffness`` (phases)."""
     default = rng is None
@@ -266,7 +278,11 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
                     pair_profile_deviation_m={"sun_planet": f_sp, "ring_planet": f_rp},
                     eccentricity_m={"sun": e_s, "planet": e_p, "ring": e_r})
     relief = np.zeros(0)
-    if ms.tip_relief_m > 0:
+    if ms.contact_model == "tooth_pairs":  # relief and pit are each pair's own separation (_setup._pair_tables)
+        if ms.tip_relief_m > 0 and g is None:
+            raise ConfigError(f"`mesh.tip_relief_um` = {ms.tip_relief_m * 1e6:g} needs a [gearbox] geometry")
+        info["contact_model"] = "tooth_pairs"
+    elif ms.tip_relief_m > 0:
         if g is None:
             raise ConfigError(f"`mesh.tip_relief_um` = {ms.tip_relief_m * 1e6:g} needs a [gearbox] geometry")
         cycle = {0: _relief_table(config, stiffness, 0, "sun_planet", ms.tip_relief_m),
@@ -276,7 +292,7 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
         if relief.size != stiffness.values.size:  # pragma: no cover - same layout by construction
             raise ConfigError("tip relief table does not match the stiffness table layout")
     separation = getattr(stiffness, "fault_separation", np.zeros(0))
-    if separation.size:  # a shallow spall's pit: a separation of its strip, added like relief
+    if separation.size and ms.contact_model != "tooth_pairs":  # a shallow spall's pit: a separation of its strip, added like relief
         relief = separation.copy() if relief.size == 0 else relief + separation
         info["fault_separation_max_m"] = float(separation.max())
     if labels:

@@ -49,7 +49,7 @@ import numpy as np
 
 from .._validation import ConfigError, SimulationError, check_positive
 from . import _decimate, _kernels, _record
-from ._setup import Prepared, initial_acceleration, initial_state, kernel_inputs, prepare
+from ._setup import Prepared, initial_acceleration, initial_pair_contact, initial_state, kernel_inputs, prepare
 
 __all__ = ["DivergenceError", "DynamicsResult", "automatic_warmup", "check_time_step", "initial_acceleration",
            "initial_state", "kernel_inputs", "run_kernel", "simulate_dynamics"]
@@ -115,6 +115,11 @@ class DynamicsResult:
         The transmission-error terms of the run (:meth:`.excitation.TransmissionError.record`: ``labels``,
         ``order`` in mesh cycles, ``amplitude_m`` and ``phase_rad`` per pair and term, ISO 1328-1 tolerances and
         the drawn angles); None for files written before it existed.
+    contact : dict or None
+        Tooth-pair contact (``mesh.contact_model = "tooth_pairs"``) over the recorded span's solver steps, per mesh:
+        ``loss_fraction`` (no tooth pair in drive-side contact), ``back_fraction`` (back-side contact) and
+        ``min_pair_force_n`` (the least force of a pair in contact, >= 0 when contact never pulls; None if a mesh
+        had no pair in contact); None for the lumped mesh and for files written before it existed.
     antialias : bool
         True if the vibration outputs were low-pass filtered before decimation to the record rate (or
         recorded at the solver rate), False if they are plain samples (``antialias=False``, and files
@@ -152,6 +157,7 @@ class DynamicsResult:
     preroll_s: float = 0.0
     support_force_n: np.ndarray | None = None
     excitation: dict | None = None
+    contact: dict | None = None
 
     _ARRAYS = ("time_s", "displacement", "velocity", "acceleration", "mesh_force_n", "dte_m", "bearing_force_n",
                "sun_angle_rad", "carrier_angle_rad", "mesh_cycles", "planet_angles_rad", "pressure_angles_rad",
@@ -220,6 +226,8 @@ class DynamicsResult:
         group.attrs["preroll_s"] = float(self.preroll_s)
         if self.excitation is not None:  # one JSON attribute: labels, orders, amplitudes, phases, drawn angles
             group.attrs["excitation"] = json.dumps(self.excitation, sort_keys=True)
+        if self.contact is not None:
+            group.attrs["contact"] = json.dumps(self.contact, sort_keys=True)
 
     @classmethod
     def from_hdf5(cls, group) -> DynamicsResult:
@@ -232,6 +240,7 @@ class DynamicsResult:
         kw["antialias"] = bool(group.attrs.get("antialias", False))
         kw["preroll_s"] = float(group.attrs.get("preroll_s", 0.0))
         kw["excitation"] = json.loads(group.attrs["excitation"]) if "excitation" in group.attrs else None
+        kw["contact"] = json.loads(group.attrs["contact"]) if "contact" in group.attrs else None
         return cls(**kw)
 
 
@@ -376,7 +385,7 @@ def simulate_dynamics(config, *, stiffness=None, duration_s=None, record_rate_hz
     finally:
         if bar is not None:
             bar.close()
-    result = _result(config, prep, tl, res, n_bad, antialias)
+    result = _result(config, prep, tl, res, n_bad, antialias, advance.contact_record())
     if out is not None:
         result._write_attrs(out)
     return result
@@ -443,15 +452,37 @@ class _Integrator:
         runaway = max(1e-3, 1e3 * float(np.abs(prep.model.mesh_vectors() @ q).max()), 20.0 * config.mesh.backlash_m)
         span = (tl.n_rec - tl.n_pre) * tl.rec_every * tl.dt  # a ramp runs over the recorded span after time 0
         self.inputs = kernel_inputs(config, prep, warmup=tl.warm, duration=span, runaway_m=runaway)
+        n_p = 2 * config.planets
+        pair_on = initial_pair_contact(config, prep) if prep.pairs is not None else np.zeros((0, 0), dtype=np.int64)
+        stats = np.zeros((n_p, 3))
+        stats[:, 1] = np.inf
         self.state = _kernels.State(q=q, v=np.zeros(q.size), a=initial_acceleration(config, prep, q),
-                                    contact=np.ones(2 * config.planets, dtype=np.int64))
+                                    contact=np.ones(n_p, dtype=np.int64), pair_on=pair_on, contact_stats=stats)
         self.use_numba = bool(config.solver.use_numba)
         self.dt, self.warm = tl.dt, tl.warm
+        self.recording = False
+        self.pairs = prep.pairs is not None
 
     def __call__(self, n_steps: int, rec_every: int, i0: int, records: _kernels.Records) -> int:
+        if rec_every > 0 and not self.recording:  # contact statistics over the recorded span only
+            self.recording = True
+            self.state.contact_stats[:] = 0.0
+            self.state.contact_stats[:, 1] = np.inf
+            self.steps0 = i0
         status, step, bad = run_kernel(self.use_numba, n_steps, rec_every, i0, self.inputs, self.state, records)
         _raise_on(status, step, self.dt, self.warm)
+        self.steps = step
         return bad
+
+    def contact_record(self) -> dict | None:
+        """:attr:`DynamicsResult.contact` of the run (None for the lumped mesh)."""
+        if not self.pairs or not self.recording:
+            return None
+        st = self.state.contact_stats
+        n = max(1, self.steps - self.steps0)
+        return {"model": "tooth_pairs", "steps": int(self.steps - self.steps0),
+                "loss_fraction": (st[:, 0] / n).tolist(), "back_fraction": (st[:, 2] / n).tolist(),
+                "min_pair_force_n": [float(v) if np.isfinite(v) else None for v in st[:, 1]]}
 
 
 def _outputs(config, model, tl: _record.Timeline, store_states: bool, out, compression) -> dict:
@@ -474,7 +505,8 @@ def _outputs(config, model, tl: _record.Timeline, store_states: bool, out, compr
                           pressure_angles=np.array([model.alpha_s, model.alpha_r]), dof_names=list(model.names))
 
 
-def _result(config, prep: Prepared, tl: _record.Timeline, res: dict, n_bad: int, antialias: bool) -> DynamicsResult:
+def _result(config, prep: Prepared, tl: _record.Timeline, res: dict, n_bad: int, antialias: bool,
+            contact: dict | None = None) -> DynamicsResult:
     model = prep.model
     message = "ok" if n_bad == 0 else (f"backlash iteration reached {config.solver.max_backlash_iterations} "
                                        f"iterations without converging in {n_bad} steps")
@@ -483,7 +515,7 @@ def _result(config, prep: Prepared, tl: _record.Timeline, res: dict, n_bad: int,
         planet_angles_rad=model.psi.copy(), pressure_angles_rad=np.array([model.alpha_s, model.alpha_r]),
         sun_torque_n_m=prep.sun_torque_n_m, carrier_torque_n_m=prep.carrier_torque_n_m,
         antialias=bool(antialias or tl.rec_every == 1), preroll_s=tl.n_pre / tl.rec_rate,
-        excitation=prep.excitation.record(), **res)
+        excitation=prep.excitation.record(), contact=contact, **res)
 
 
 #: Target bytes of one HDF5 chunk of a streamed dataset (chunks run along time).

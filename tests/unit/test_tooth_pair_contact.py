@@ -1,0 +1,197 @@
+"""Tooth-pair contact (``mesh.contact_model = "tooth_pairs"``): each pair in unilateral contact with its own
+separation.
+
+Truths:
+
+- the quasi-static loaded transmission error of one mesh with linear tip relief is the root of the pairs' static
+  equilibrium ``sum_m k_m max(0, delta - g_m) = W`` (solved here by Brent's method with the relief written out
+  from its definition: a linear long relief of depth C_a over ``L = eps - 1`` base pitches from each tip;
+  Velex & Maatar, J. Sound Vib. 191(5), 1996, eq. 6-9, the unilateral pair contact with profile deviations);
+- the Harris map (Harris, Proc. IMechE 172, 1958): relief designed for a load minimises the peak-to-peak loaded
+  TE at that load, so it is larger at half and at twice the load;
+- the engagement slots of a mesh sum to its lumped stiffness table (the same pairs, summed in the other order);
+- a pair's force never pulls: the least force of a pair in contact over a run is >= 0.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from gearfaultgen import load_config
+from gearfaultgen.config import ConfigError
+from gearfaultgen.dynamics import _kernels
+from gearfaultgen.dynamics.excitation import tip_relief_separation
+from gearfaultgen.dynamics.simulate import run_kernel, simulate_dynamics
+from gearfaultgen.mesh import build_mesh_stiffness, get_mesh_model
+from gearfaultgen.mesh.pairs import build_pair_tables, design_tip_relief
+
+PAIR = "sun_planet"
+W_DESIGN = 2000.0  # N along the line of action
+
+
+@pytest.fixture(scope="module")
+def paper():
+    cfg = load_config("paper-4p")
+    st = build_mesh_stiffness(cfg)
+    return cfg, st, build_pair_tables(cfg, st)
+
+
+def _static_te(cfg, load, c_a, x):
+    """Root of sum_m k_m max(0, delta - g_m) = W at mesh position x (cycles) of a healthy sun-planet mesh."""
+    model = get_mesh_model("potential_energy")(cfg.geometry, cfg.material)
+    eps = model.contact_ratio(PAIR)
+    length = eps - 1.0
+    s = np.array([x + m for m in range(math.ceil(eps))])
+    s = s[s < eps]
+    k = model.single_pair(PAIR, s)
+    g = c_a * (np.maximum(0.0, 1.0 - s / length) + np.maximum(0.0, 1.0 - (eps - s) / length))
+    return brentq(lambda d: float(np.sum(k * np.maximum(0.0, d - g))) - load, 0.0, 1e-3, xtol=1e-15)
+
+
+def _quasi_static_kernel(paper, load, c_a, cycles=1.0, per_cycle=4000):
+    """The kernel on one DOF (the mesh deflection) with the mesh's engagement slots, a heavy mass and strong
+    damping, driven slowly through ``cycles`` mesh cycles: mesh positions, deflection, the pairs' summed force
+    plus the inertial force, and the final state."""
+    cfg, st, pt = paper
+    s_per = int(st.samples_per_cycle)
+    eps = pt.contact_ratio[0]
+    k_slots = np.ascontiguousarray(pt.values[:, :s_per])    # planet 1's sun-planet mesh, healthy: one cycle
+    gap = np.ascontiguousarray(tip_relief_separation(pt.roll[:, :s_per], eps, c_a))
+    mass, f_mesh = 200.0, 0.5  # kg, Hz: natural frequency ~200 Hz, 400 times the mesh frequency
+    k_mean = float(k_slots.sum(axis=0).mean())
+    c = 2 * 0.7 * math.sqrt(k_mean * mass)
+    dt = 1.0 / (f_mesh * per_cycle)
+    consts = _kernels.newmark_constants(dt, 0.25, 0.5)
+    warm = per_cycle // 4
+    n_steps = warm + int(cycles * per_cycle)
+    inputs = _kernels.KernelInputs(
+        model=_kernels.ModelArrays(mass=np.array([mass]), k_base=np.array([[consts[0] * mass]]),
+                                   c_const=np.zeros((1, 1)), gyro=np.zeros((1, 1)), k_omega=np.zeros((1, 1)),
+                                   f0=np.array([load]), f_acc=np.zeros(1), support_k=np.zeros(4)),
+        mesh=_kernels.MeshArrays(idx=np.zeros((1, 6), dtype=np.int64), val=np.array([[1.0, 0, 0, 0, 0, 0]]),
+                                 damping=np.array([c]), k_values=k_slots.sum(axis=0), k_offsets=np.array([0, s_per]),
+                                 k_period=np.array([1]), k_samples=s_per, k_phase=np.zeros(1), te_values=np.zeros(0),
+                                 te_nu=np.zeros(0), te_a=np.zeros((1, 0)), te_b=np.zeros((1, 0)),
+                                 pair_k=k_slots, pair_gap=gap, pair_c_per_k=np.array([c / k_mean]),
+                                 pair_engaged=pt.engaged, pair_roll=np.ascontiguousarray(pt.roll[:, :s_per]),
+                                 pair_eps=np.array([eps])),
+        bearings=_kernels.BearingArrays(idx=np.zeros((0, 2, 4), dtype=np.int64), val=np.zeros((0, 2, 4)),
+                                        table=np.zeros((0, 3, 1)), damping=0.0),
+        # one mesh cycle per carrier radian; the run starts a quarter cycle early to settle
+        motion=_kernels.Motion(profile=_kernels.PROFILE_CONSTANT, w0=2 * math.pi * f_mesh, w1=0.0, t_ramp0=0.0,
+                               t_ramp1=1.0, fluctuation=0.0, fluctuation_hz=1.0, mesh_per_rad=1 / (2 * math.pi),
+                               cage_per_rad=0.0, angle0=-2 * math.pi * warm / per_cycle),
+        options=_kernels.Options(dt=dt, beta=0.25, gamma=0.5, runaway_m=np.inf, backlash_m=0.0, tolerance_m=1e-15,
+                                 max_iter=20))
+    q0 = load / k_mean
+    state = _kernels.State(q=np.array([q0]), v=np.zeros(1), a=np.zeros(1), contact=np.ones(1, dtype=np.int64),
+                           pair_on=np.ones((1, k_slots.shape[0]), dtype=np.int64),
+                           contact_stats=np.array([[0.0, np.inf, 0.0]]))
+    rec = _kernels.Records(q=np.empty((n_steps, 1)), v=np.empty((n_steps, 1)), a=np.empty((n_steps, 1)),
+                           dte=np.empty((1, n_steps)),
+                           force=np.empty((1, n_steps)), bearing=np.empty((0, 2, n_steps)),
+                           support=np.empty((2, 2, 0)), angles=np.empty((4, n_steps)))
+    status, _, n_bad = run_kernel(True, n_steps, 1, 0, inputs, state, rec)
+    assert status == 0 and n_bad == 0
+    x = rec.angles[_kernels.ANGLE_MESH, warm:]
+    inertia = mass * rec.a[warm:, 0]
+    return x, rec.dte[0, warm:], rec.force[0, warm:] + inertia, state
+
+
+def test_slots_sum_to_the_lumped_tables(paper):
+    cfg, st, pt = paper
+    np.testing.assert_allclose(np.where(pt.in_contact(), pt.values, 0.0).sum(axis=0), st.values, rtol=1e-12)
+    for overrides in ({"fault.type": "missing_tooth"},
+                      {"fault.type": "crack", "fault.depth_mm": 2.0}):
+        c = cfg.with_overrides(overrides)
+        s = build_mesh_stiffness(c)
+        p = build_pair_tables(c, s)
+        np.testing.assert_allclose(np.where(p.in_contact(), p.values, 0.0).sum(axis=0), s.values, rtol=1e-9, atol=1.0)
+
+
+def test_a_spall_pit_is_a_separated_strip(paper):
+    """The pit's strip is its own slot: stiffness k_healthy - k_faulted, separated by the pit depth; the other
+    slots hold the lumped table of a pit out of contact."""
+    cfg, _, _ = paper
+    c = cfg.with_overrides({"fault.type": "spall", "fault.length_mm": 2.0, "fault.width_mm": 15.0,
+                            "fault.depth_mm": 0.2})
+    st = build_mesh_stiffness(c)  # 0.2 mm is deeper than the static deflection: the lumped strip carries nothing
+    pt = build_pair_tables(c, st)
+    assert pt.n_slots == 3
+    strip = pt.values[-1]
+    assert strip.max() > 0
+    np.testing.assert_allclose(pt.pit[-1][strip > 0], 2e-4)
+    np.testing.assert_allclose(np.where(pt.in_contact(), pt.values, 0.0)[:-1].sum(axis=0), st.values, rtol=1e-9,
+                               atol=1.0)
+
+
+@pytest.mark.parametrize("load", [0.5 * W_DESIGN, W_DESIGN, 2.0 * W_DESIGN])
+def test_loaded_static_te_against_root_finding(paper, load):
+    cfg = paper[0]
+    c_a = design_tip_relief(cfg.geometry, cfg.material, PAIR, W_DESIGN)
+    x, dte, force, state = _quasi_static_kernel(paper, load, c_a)
+    frac = np.mod(x, 1.0)
+    # above the design load a pair enters already overlapping its mate (delta > C_a at s = 0) and leaves still
+    # loaded at its tip: the static TE jumps at the cycle start and at s = eps, and the kernel's damped mass needs
+    # ~1 natural period (0.003 cycles here) to follow; positions within 0.01 cycles after a jump are left out
+    exit_at = paper[2].contact_ratio[0] - 1.0
+    pick = np.linspace(0, x.size - 1, 100).astype(int)
+    after_jump = (frac[pick] < 0.01) | ((frac[pick] >= exit_at) & (frac[pick] < exit_at + 0.01))
+    pick = pick[~after_jump & (frac[pick] < 0.999)]
+    truth = np.array([_static_te(cfg, load, c_a, frac[i]) for i in pick])
+    err = np.abs(dte[pick] - truth)
+    assert err.max() <= 0.02 * truth.mean(), (err.max(), truth.mean())
+    np.testing.assert_allclose(np.ptp(dte[pick]), np.ptp(truth), rtol=0.05, atol=0.01 * truth.mean())
+    np.testing.assert_allclose(force, load, rtol=1e-6)  # balance: pair forces + inertia = load at every step
+    assert state.contact_stats[0, 1] >= 0.0             # no pair in contact pulls
+
+
+def test_harris_map(paper):
+    """Relief designed for W: the loaded TE's peak to peak is least at W (half and twice W give more)."""
+    cfg = paper[0]
+    c_a = design_tip_relief(cfg.geometry, cfg.material, PAIR, W_DESIGN)
+    pp = {f: np.ptp(_quasi_static_kernel(paper, f * W_DESIGN, c_a)[1]) for f in (0.5, 1.0, 2.0)}
+    assert pp[1.0] < 0.5 * pp[0.5] and pp[1.0] < 0.5 * pp[2.0], pp
+
+
+def test_unrelieved_pairs_carry_the_load_alone_in_single_contact(paper):
+    """Without relief, at a position of single contact the deflection is W / k_1 exactly."""
+    cfg = paper[0]
+    x, dte, _, _ = _quasi_static_kernel(paper, W_DESIGN, 0.0)
+    model = get_mesh_model("potential_energy")(cfg.geometry, cfg.material)
+    eps = model.contact_ratio(PAIR)
+    frac = np.mod(x, 1.0)
+    single = (frac > eps - 1 + 0.05) & (frac < 0.95)
+    k1 = model.single_pair(PAIR, frac[single])
+    np.testing.assert_allclose(dte[single], W_DESIGN / k1, rtol=0.01)
+
+
+def test_a_run_never_pulls_and_reports_contact():
+    cfg = load_config("paper-4p").with_overrides({"mesh.contact_model": "tooth_pairs", "mesh.tip_relief_um": 8.0,
+                                                  "operating.load_torque_nm": 1500.0})
+    res = simulate_dynamics(cfg, duration_s=0.05, store_states=False)
+    info = res.contact
+    assert info["model"] == "tooth_pairs" and info["steps"] > 0
+    assert all(v is None or v >= 0.0 for v in info["min_pair_force_n"])
+    assert all(0.0 <= v <= 1.0 for v in info["loss_fraction"])
+    lumped = simulate_dynamics(cfg.with_overrides({"mesh.contact_model": "lumped"}), duration_s=0.05,
+                               store_states=False)
+    assert lumped.contact is None
+    # the same mean load passes through the meshes (torque balance), whichever contact model
+    np.testing.assert_allclose(np.mean(res.mesh_force_n, axis=1).sum(), np.mean(lumped.mesh_force_n, axis=1).sum(),
+                               rtol=0.02)
+
+
+def test_bad_contact_model():
+    with pytest.raises(ConfigError, match="contact_model"):
+        load_config("paper-4p").with_overrides({"mesh.contact_model": "pairs"})
+
+
+def test_lumped_is_the_default_and_not_written():
+    cfg = load_config("paper-4p")
+    assert cfg.mesh.contact_model == "lumped"
+    assert "contact_model" not in cfg.to_dict()["mesh"]
+    assert cfg.with_overrides({"mesh.contact_model": "tooth_pairs"}).to_dict()["mesh"]["contact_model"] == "tooth_pairs"
