@@ -365,6 +365,12 @@ class MeshSettings:
     manufacturing_errors: bool = _f(True, "manufacturing_errors",
                                     doc="add the grade's transmission error (profile harmonics and runout)")
     tip_relief_m: float = _f(0.0, "tip_relief_um", "m", 1e-6, doc="linear tip relief depth C_a of every tooth")
+    pitch_deviation_fraction: float = _f(0.0, "pitch_deviation_fraction",
+                                         doc="RMS single pitch deviation of every gear as a fraction of its ISO "
+                                             "1328-1 tolerance f_pT (0 to 1), random per tooth; tooth-pair contact")
+    planet_position_error_m: float = _f(0.0, "planet_position_error_um", "m", 1e-6,
+                                        doc="tangential position error of the first planet's pin in the carrier "
+                                            "(along the planet's tangential axis; the other planets exact)")
     contact_model: str = _f("lumped", "contact_model",
                             doc="'lumped': one spring per mesh (the pairs' summed stiffness, relief as an unloaded "
                                 "TE); 'tooth_pairs': each tooth pair in unilateral contact with its own separation")
@@ -372,6 +378,12 @@ class MeshSettings:
     def __post_init__(self) -> None:
         check_type(*_user(self, "stiffness_model"), str, "a model name")
         check_choice(*_user(self, "contact_model"), CONTACT_MODELS)
+        check_range(*_user(self, "pitch_deviation_fraction"), 0.0, 1.0)
+        check_finite(*_user(self, "planet_position_error_m"))
+        if self.pitch_deviation_fraction > 0 and self.contact_model != "tooth_pairs":
+            raise ConfigError(f"`mesh.pitch_deviation_fraction` = {self.pitch_deviation_fraction:g} needs "
+                              "`mesh.contact_model = \"tooth_pairs\"` (each pair meets its own teeth); the lumped "
+                              "mesh has one spring per mesh")
         check_range(*_user(self, "damping_ratio"), 0.0, 1.0)
         check_nonnegative(*_user(self, "backlash_m"))
         check_nonnegative(*_user(self, "transmission_error_m"))
@@ -691,8 +703,10 @@ class GearboxConfig:
                 out["fault"].pop(f.metadata["toml"][0])
         if self.operating.initial_carrier_angle_rad == 0.0:  # added later: written only when set (as above)
             out["operating"].pop("initial_carrier_angle_deg")
-        if self.mesh.contact_model == "lumped":  # added later: written only when set (recipe digests keep their values)
-            out["mesh"].pop("contact_model")
+        for key, default in (("contact_model", "lumped"), ("pitch_deviation_fraction", 0.0),
+                             ("planet_position_error_um", 0.0)):
+            if out["mesh"][key] == default:  # added later: written only when set (recipe digests keep their values)
+                out["mesh"].pop(key)
         return out
 
     def to_toml(self) -> str:

@@ -96,6 +96,10 @@ class MeshArrays(NamedTuple):
     pair_engaged: int = 0                       # slots 0 .. pair_engaged-1 move on by one slot at each cycle start
     pair_roll: np.ndarray = np.zeros((0, 0))    # (M, L) roll position of each slot's pair, base pitches (-1: none)
     pair_eps: np.ndarray = np.zeros(0)          # (P,) contact ratio: a pair is in the zone while 0 <= roll < eps
+    tooth_position: np.ndarray = np.zeros(0)    # (T,) position deviation of every tooth flank, m (empty: none)
+    tooth_offset: np.ndarray = np.zeros((0, 2), dtype=np.int64)  # (P, 2) gear g's teeth start here in tooth_position
+    tooth_shift: np.ndarray = np.zeros((0, 2), dtype=np.int64)   # (P, 2) tooth = (E + shift) mod count, E engagement
+    tooth_count: np.ndarray = np.zeros((0, 2), dtype=np.int64)   # (P, 2)
 
 
 class BearingArrays(NamedTuple):
@@ -272,16 +276,22 @@ def pair_state(x, om, mpr, mesh, kpm, gpm, gdm):
     lumped stiffness (same grid, period and lead ``k_phase``). Between the last sample of a cycle and the first of
     the next, the pair of engagement slot ``m < pair_engaged`` is found in slot ``m + 1`` (it entered one cycle
     earlier than the next cycle's slot m), so each pair is interpolated with itself. A pair outside its contact
-    zone (interpolated roll ``< 0`` or ``>= pair_eps``) has no stiffness: it leaves exactly at the tip."""
+    zone (interpolated roll ``< 0`` or ``>= pair_eps``) has no stiffness: it leaves exactly at the tip.
+
+    With tooth positions (``tooth_position``), the pair that entered at engagement ``E = floor(x + k_phase) -
+    floor(roll)`` meets tooth ``(E + tooth_shift) mod tooth_count`` of each of its two gears; a flank advanced by
+    ``c`` (m, along the line of action, towards its mate) closes the pair's separation by ``c``."""
     pair_k, pair_gap, k_offsets, k_period, k_samples = mesh.pair_k, mesh.pair_gap, mesh.k_offsets, mesh.k_period, \
         mesh.k_samples
     n_slot = pair_k.shape[0]
     n_eng = mesh.pair_engaged
+    teeth = mesh.tooth_position.shape[0] > 0
     rate = k_samples * mpr * om
     for p in range(k_period.shape[0]):
         j, j1, fr = periodic_interval((x + mesh.k_phase[p]) * k_samples, k_period[p] * k_samples)
         o = k_offsets[p]
         wrap = j1 % k_samples == 0
+        e0 = int(math.floor(x + mesh.k_phase[p]))  # engagement index of slot 0's pair
         for m in range(n_slot):
             m1 = m
             if wrap and m < n_eng:
@@ -296,12 +306,20 @@ def pair_state(x, om, mpr, mesh, kpm, gpm, gdm):
             g0 = pair_gap[m, o + j]
             r0 = mesh.pair_roll[m, o + j]
             roll = r0 * (1.0 - fr) + r1 * fr
+            gpm[p, m] = g0 * (1.0 - fr) + g1 * fr
+            gdm[p, m] = (g1 - g0) * rate
             if r0 < 0.0 or roll >= mesh.pair_eps[p]:
                 kpm[p, m] = 0.0
             else:
                 kpm[p, m] = pair_k[m, o + j] * (1.0 - fr) + k1 * fr
-            gpm[p, m] = g0 * (1.0 - fr) + g1 * fr
-            gdm[p, m] = (g1 - g0) * rate
+                if teeth:
+                    eng = e0 - int(math.floor(r0))
+                    ta = ((eng + mesh.tooth_shift[p, 0]) % mesh.tooth_count[p, 0] + mesh.tooth_count[p, 0]) % \
+                        mesh.tooth_count[p, 0]
+                    tb = ((eng + mesh.tooth_shift[p, 1]) % mesh.tooth_count[p, 1] + mesh.tooth_count[p, 1]) % \
+                        mesh.tooth_count[p, 1]
+                    gpm[p, m] -= mesh.tooth_position[mesh.tooth_offset[p, 0] + ta] + \
+                        mesh.tooth_position[mesh.tooth_offset[p, 1] + tb]
 
 
 def lu_solve(A, b, piv, x, n):

@@ -261,6 +261,12 @@ def mesh_arrays(prep: Prepared) -> _kernels.MeshArrays:
                   pair_c_per_k=np.ascontiguousarray(model.mesh_damping / st.mean(), dtype=float),
                   pair_engaged=int(prep.pairs.engaged), pair_roll=np.ascontiguousarray(prep.pairs.roll, dtype=float),
                   pair_eps=_pair_eps(prep))
+        positions = getattr(prep.excitation, "tooth_position", np.zeros(0)) if prep.excitation is not None else None
+        if positions is not None and positions.size:
+            te.update(tooth_position=np.ascontiguousarray(positions, dtype=float),
+                      tooth_offset=np.ascontiguousarray(prep.pairs.tooth_offset),
+                      tooth_shift=np.ascontiguousarray(prep.pairs.tooth_shift),
+                      tooth_count=np.ascontiguousarray(prep.pairs.tooth_count))
     return _kernels.MeshArrays(
         idx=model.mesh_idx, val=model.mesh_val, damping=model.mesh_damping.copy(),
         k_values=np.ascontiguousarray(st.values, dtype=float), k_offsets=np.ascontiguousarray(st.offsets, dtype=np.int64),
@@ -355,13 +361,7 @@ def _pair_state_at(prep: Prepared, x0: float):
     st = prep.stiffness
     n_p, n_slot = st.n_pairs, prep.pairs.n_slots
     kpm, gpm, gdm = np.zeros((n_p, n_slot)), np.zeros((n_p, n_slot)), np.zeros((n_p, n_slot))
-    mesh = _kernels.MeshArrays(
-        idx=np.zeros((n_p, 6), dtype=np.int64), val=np.zeros((n_p, 6)), damping=np.zeros(n_p),
-        k_values=st.values, k_offsets=np.asarray(st.offsets, dtype=np.int64),
-        k_period=np.asarray(st.period_cycles, dtype=np.int64), k_samples=int(st.samples_per_cycle),
-        k_phase=np.asarray(st.phase_cycles, dtype=float), te_values=np.zeros(0), te_nu=np.zeros(0),
-        te_a=np.zeros((n_p, 0)), te_b=np.zeros((n_p, 0)), pair_k=prep.pairs.values, pair_gap=prep.pair_gap,
-        pair_engaged=int(prep.pairs.engaged), pair_roll=prep.pairs.roll, pair_eps=_pair_eps(prep))
+    mesh = mesh_arrays(prep)
     _kernels.pair_state(x0, prep.carrier_speed, prep.mesh_per_rad, mesh, kpm, gpm, gdm)
     return kpm, gpm, gdm
 

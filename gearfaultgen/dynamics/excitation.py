@@ -84,7 +84,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -149,6 +149,9 @@ class TransmissionError:
     relief : ndarray
         Tip-relief TE on the mesh-stiffness table grid (same layout as ``MeshStiffnessSet.values``), m; empty
         when there is no relief.
+    tooth_position : ndarray (T,)
+        Position deviation of every tooth flank (m; layout :func:`gearfaultgen.mesh.pairs.tooth_layout`) for
+        tooth-pair contact; empty without pitch deviations.
     info : dict
         JSON-able record: grade, ISO tolerances per gear (um), drawn angles (rad), tip relief.
     """
@@ -159,6 +162,7 @@ class TransmissionError:
     phase_rad: np.ndarray
     relief: np.ndarray
     info: dict
+    tooth_position: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def n_terms(self) -> int:
@@ -295,9 +299,53 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
     if separation.size and ms.contact_model != "tooth_pairs":  # a shallow spall's pit: a separation of its strip, added like relief
         relief = separation.copy() if relief.size == 0 else relief + separation
         info["fault_separation_max_m"] = float(separation.max())
+    if ms.planet_position_error_m != 0.0:
+        # a pin displaced by t along planet 1's tangential axis moves both of its flanks by t times the tangential
+        # line-of-action coefficient (-cos alpha_s on the sun mesh, -cos alpha_r on the ring mesh; model.py), and
+        # e_TE = -(d . l) as for runout: constant terms (order 0) of cos(alpha) t on that planet's two meshes
+        t = ms.planet_position_error_m
+        amp = np.zeros(n_p)
+        amp[0], amp[n_pl] = abs(math.cos(a_s) * t), abs(math.cos(a_r) * t)
+        add("planet_position", 0.0, amp, np.full(n_p, math.pi / 2 if t > 0 else -math.pi / 2))
+        info["planet_position_error_m"] = t
+    positions = np.zeros(0)
+    if ms.pitch_deviation_fraction > 0 and g is not None:
+        positions = _tooth_positions(config, n_pl, rng, info)
     if labels:
         amp_arr, ph_arr = np.stack(amps, axis=1), np.stack(phases, axis=1)
     else:
         amp_arr, ph_arr = np.zeros((n_p, 0)), np.zeros((n_p, 0))
     return TransmissionError(labels=tuple(labels), order=np.asarray(orders, dtype=float), amplitude_m=amp_arr,
-                             phase_rad=ph_arr, relief=relief, info=info)
+                             phase_rad=ph_arr, relief=relief, info=info, tooth_position=positions)
+
+
+def _tooth_positions(config, n_pl: int, rng: np.random.Generator, info: dict) -> np.ndarray:
+    """Random tooth-flank positions (m) with single pitch deviations of the set RMS (drawn after every other term).
+
+    Each flank's tooth positions ``c_i`` are independent normal draws, made zero-mean and scaled so that the RMS
+    of the single pitch deviations ``f_p,i = c_i - c_{i-1}`` (around the gear) is ``fraction * f_pT`` exactly;
+    the cumulative pitch deviation is then that of independent positions (range about 3.5 x the RMS single
+    pitch deviation), the once-per-revolution runout a separate term. Order of the draws: the flanks of
+    :func:`gearfaultgen.mesh.pairs.tooth_layout`."""
+    from ..mesh.pairs import tooth_layout
+
+    g = config.geometry
+    m_mm = g.module_m * 1e3
+    frac = config.mesh.pitch_deviation_fraction
+    layout = tooth_layout(g, n_pl)
+    out = np.zeros(sum(z for _, z in layout.values()))
+    rms, ranges = {}, {}
+    for name, (o, z) in layout.items():
+        gear = name if name in ("sun", "ring") else "planet"
+        teeth = {"sun": g.teeth_sun, "ring": g.teeth_ring, "planet": g.teeth_planet}[gear]
+        f_pt = iso1328_tolerances(config.mesh.accuracy_grade, m_mm, teeth * m_mm)["f_pT"] * 1e-6
+        c = rng.standard_normal(z)
+        c -= c.mean()
+        target = frac * f_pt
+        c *= target / math.sqrt(np.mean((c - np.roll(c, 1)) ** 2))
+        out[o:o + z] = c
+        rms[name] = target
+        ranges[name] = float(np.ptp(c))
+    info["pitch_deviation"] = {"fraction": frac, "single_pitch_rms_m": rms, "cumulative_pitch_range_m": ranges,
+                               "distribution": "independent normal tooth positions, single pitch RMS fraction * f_pT"}
+    return out

@@ -159,6 +159,21 @@ class DynamicsResult:
     excitation: dict | None = None
     contact: dict | None = None
 
+    def load_sharing(self) -> dict:
+        """Load-sharing factors of the run from the mean mesh forces over the recorded span (time >= 0):
+        ``K_gamma = N max_n(F_n) / sum_n F_n`` per mesh type (ISO 6336-1:2019, 4.4 and Annex; AGMA 6123-C16's
+        planet load-sharing factor), 1 for equal sharing; ``per_planet`` gives ``N F_n / sum F`` of each planet."""
+        f = np.asarray(self.mesh_force_n, dtype=float)
+        keep = np.asarray(self.time_s) >= 0.0
+        n = f.shape[0] // 2
+        out: dict = {}
+        for name, rows in (("sun_planet", slice(0, n)), ("ring_planet", slice(n, 2 * n))):
+            mean = f[rows][:, keep].mean(axis=1)
+            share = n * mean / mean.sum()
+            out[name] = float(share.max())
+            out[f"{name}_per_planet"] = share.tolist()
+        return out
+
     _ARRAYS = ("time_s", "displacement", "velocity", "acceleration", "mesh_force_n", "dte_m", "bearing_force_n",
                "sun_angle_rad", "carrier_angle_rad", "mesh_cycles", "planet_angles_rad", "pressure_angles_rad",
                "carrier_speed_rad_s", "support_force_n")

@@ -27,7 +27,7 @@ from .builder import _crack_location, _single_pair_grid, fault_effect
 from .models import get_mesh_model
 from .phasing import mesh_phases
 
-__all__ = ["PairTables", "build_pair_tables", "design_tip_relief"]
+__all__ = ["PairTables", "build_pair_tables", "design_tip_relief", "tooth_layout"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +48,11 @@ class PairTables:
         (sun-planet, ring-planet).
     roll_limit : ndarray (L,)
         Contact ratio of the mesh each sample belongs to (a pair leaves contact at ``roll = eps``).
+    tooth_offset, tooth_shift, tooth_count : ndarray (P, 2) of int
+        Which tooth of each gear of mesh ``p`` a pair is: the pair that entered at table cycle ``E`` (engagement
+        index, ``E = floor(x + phase_p) - m`` for slot ``m``) meets tooth ``(E + tooth_shift[p, g]) mod
+        tooth_count[p, g]`` of gear ``g`` (0: sun or ring, 1: the planet's flank on this mesh), whose entry in a
+        per-tooth array (:func:`tooth_layout`) is ``tooth_offset[p, g]`` plus that tooth.
     engaged : int
         Slots ``0 .. engaged - 1`` are engagement slots (a pair moves from slot m to m + 1 at each cycle start); a
         pit's strip slot, if any, is the last.
@@ -59,6 +64,9 @@ class PairTables:
     contact_ratio: tuple[float, float]
     engaged: int = 0
     roll_limit: np.ndarray = None  # (L,) the contact ratio of the mesh each sample belongs to
+    tooth_offset: np.ndarray = None
+    tooth_shift: np.ndarray = None
+    tooth_count: np.ndarray = None
 
     @property
     def n_slots(self) -> int:
@@ -145,8 +153,8 @@ def _pairs_cached(geometry, material, angles, fault, model_name, s_per) -> PairT
     out = PairTables(values=np.concatenate(ks, axis=1), roll=np.concatenate(rolls, axis=1),
                      pit=np.concatenate(pits, axis=1),
                      contact_ratio=(model.contact_ratio("sun_planet"), model.contact_ratio("ring_planet")),
-                     engaged=n_engaged, roll_limit=np.concatenate(limits))
-    for arr in (out.values, out.roll, out.pit, out.roll_limit):
+                     engaged=n_engaged, roll_limit=np.concatenate(limits), **_tooth_map(geometry, phases, n))
+    for arr in (out.values, out.roll, out.pit, out.roll_limit, out.tooth_offset, out.tooth_shift, out.tooth_count):
         arr.setflags(write=False)
     return out
 
@@ -168,3 +176,36 @@ def design_tip_relief(geometry, material, pair: str, mesh_force_n: float, *, mod
     m = get_mesh_model(model)(geometry, material)
     eps = m.contact_ratio(pair)
     return float(mesh_force_n / m.single_pair(pair, np.array([0.5 * eps]))[0])
+
+
+def tooth_layout(geometry, planets: int) -> dict[str, tuple[int, int]]:
+    """The per-tooth arrays' layout: flank name -> (offset, tooth count). Flanks: ``sun``, ``ring`` (the flank
+    that meshes with the planets), ``planet{i}_sun_side``, ``planet{i}_ring_side`` (0-based i), in that order."""
+    zs, zp, zr = geometry.teeth_sun, geometry.teeth_planet, geometry.teeth_ring
+    out, o = {}, 0
+    for name, z in [("sun", zs), ("ring", zr)] + [(f"planet{i}_{side}", zp) for i in range(planets)
+                                                 for side in ("sun_side", "ring_side")]:
+        out[name] = (o, z)
+        o += z
+    return out
+
+
+def _tooth_map(geometry, phases, n: int) -> dict:
+    """:attr:`PairTables.tooth_offset`, ``tooth_shift`` and ``tooth_count`` from the numbering of
+    :mod:`.builder` (its module docstring; the same as a crack's location)."""
+    layout = tooth_layout(geometry, n)
+    zs, zp, zr = geometry.teeth_sun, geometry.teeth_planet, geometry.teeth_ring
+    d_floor = int(np.floor(phases.ring_to_sun_cycles + 1e-9))
+    off, shift, count = np.zeros((2 * n, 2), np.int64), np.zeros((2 * n, 2), np.int64), np.zeros((2 * n, 2), np.int64)
+    for i in range(n):
+        sun_shift = int(round(phases.sun_cycles_to_planet[i] + phases.phase_cycles[i] - phases.phase_cycles[0]))
+        ring_shift = int(round(phases.ring_cycles_to_planet[i] + phases.phase_cycles[n + i] - phases.phase_cycles[n]))
+        # sun-planet mesh i: sun tooth k enters at engagement k + sun_shift; the planet's sun-side tooth k at k + D
+        off[i] = (layout["sun"][0], layout[f"planet{i}_sun_side"][0])
+        shift[i] = (-sun_shift, -d_floor)
+        count[i] = (zs, zp)
+        # ring-planet mesh i: ring tooth k at engagement k + ring_shift; the planet's ring-side tooth k at k
+        off[n + i] = (layout["ring"][0], layout[f"planet{i}_ring_side"][0])
+        shift[n + i] = (-ring_shift, 0)
+        count[n + i] = (zr, zp)
+    return dict(tooth_offset=off, tooth_shift=shift, tooth_count=count)

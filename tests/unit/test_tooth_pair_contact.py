@@ -195,3 +195,87 @@ def test_lumped_is_the_default_and_not_written():
     assert cfg.mesh.contact_model == "lumped"
     assert "contact_model" not in cfg.to_dict()["mesh"]
     assert cfg.with_overrides({"mesh.contact_model": "tooth_pairs"}).to_dict()["mesh"]["contact_model"] == "tooth_pairs"
+
+
+def _slot_sweep(cfg, mesh_index, cycles):
+    """pair_state over ``cycles`` mesh cycles, sampled at mid-cycle: (engagement-slot stiffness, separation)."""
+    from gearfaultgen.dynamics._setup import mesh_arrays, prepare
+
+    prep = prepare(cfg)
+    mesh = mesh_arrays(prep)
+    n_p, n_slot = 2 * cfg.planets, prep.pairs.n_slots
+    kpm, gpm, gdm = np.zeros((n_p, n_slot)), np.zeros((n_p, n_slot)), np.zeros((n_p, n_slot))
+    ks, gs = [], []
+    for c in range(cycles):
+        x = c + 0.5 - mesh.k_phase[mesh_index]  # table position c + 0.5 of this mesh
+        _kernels.pair_state(x, prep.carrier_speed, prep.mesh_per_rad, mesh, kpm, gpm, gdm)
+        ks.append(kpm[mesh_index].copy())
+        gs.append(gpm[mesh_index].copy())
+    return prep, np.array(ks), np.array(gs)
+
+
+PITCH = {"mesh.contact_model": "tooth_pairs", "mesh.pitch_deviation_fraction": 0.4, "mesh.manufacturing_errors": False}
+
+
+def test_pitch_deviations_follow_the_teeth():
+    """Each pair's pitch separation is -(c_a + c_b) of the two teeth it meets: over one planet revolution of
+    engagements the ring-planet sequence of slot 0 repeats with the planet's and ring's tooth counts, and its
+    spectrum (in cycles^-1 of the engagement index) holds only the hunting-tooth lines k / Z_p and k / Z_r."""
+    cfg = load_config("paper-4p").with_overrides(PITCH)
+    zp, zr = cfg.geometry.teeth_planet, cfg.geometry.teeth_ring
+    n_h = math.lcm(zp, zr)
+    mesh = cfg.planets  # planet 1's ring-planet mesh
+    prep, _, g = _slot_sweep(cfg, mesh, n_h)
+    seq = -g[:, 0]
+    spec = np.abs(np.fft.rfft(seq)) ** 2
+    f = np.fft.rfftfreq(n_h)
+    on_line = np.isclose(np.mod(f * zp, 1.0), 0.0, atol=1e-9) | np.isclose(np.mod(f * zp, 1.0), 1.0, atol=1e-9) | \
+        np.isclose(np.mod(f * zr, 1.0), 0.0, atol=1e-9) | np.isclose(np.mod(f * zr, 1.0), 1.0, atol=1e-9)
+    assert spec[~on_line].sum() <= 1e-20 * spec.sum()
+    # the planet's ring-side flank alone (ring teeth held ideal): its single pitch deviations' RMS is the setting
+    pos = prep.excitation.tooth_position.copy()
+    o_r, z_r = 0 + cfg.geometry.teeth_sun, zr
+    pos[o_r:o_r + z_r] = 0.0
+    object.__setattr__(prep.excitation, "tooth_position", pos)
+    from gearfaultgen.dynamics._setup import mesh_arrays
+    from gearfaultgen.dynamics.excitation import iso1328_tolerances
+
+    m = mesh_arrays(prep)
+    kpm = np.zeros((2 * cfg.planets, prep.pairs.n_slots))
+    gpm, gdm = np.zeros_like(kpm), np.zeros_like(kpm)
+    planet_seq = []
+    for c in range(zp):
+        _kernels.pair_state(c + 0.5 - m.k_phase[mesh], prep.carrier_speed, prep.mesh_per_rad, m, kpm, gpm, gdm)
+        planet_seq.append(-gpm[mesh, 0])
+    planet_seq = np.array(planet_seq)
+    f_pt = iso1328_tolerances(cfg.mesh.accuracy_grade, cfg.geometry.module_m * 1e3,
+                              zp * cfg.geometry.module_m * 1e3)["f_pT"] * 1e-6
+    rms = math.sqrt(np.mean((planet_seq - np.roll(planet_seq, 1)) ** 2))
+    assert rms == pytest.approx(0.4 * f_pt, rel=0.05)
+
+
+def test_pitch_deviation_and_crack_meet_the_same_tooth():
+    """A crack on planet 1's ring-side tooth k and that tooth's pitch deviation arrive at the same engagements."""
+    k = 7
+    cfg = load_config("paper-4p").with_overrides({**PITCH, "fault.type": "crack", "fault.depth_mm": 2.0,
+                                                  "fault.gear": "planet", "fault.planet_index": 0,
+                                                  "fault.flank": "ring_side", "fault.tooth_index": k})
+    healthy = load_config("paper-4p").with_overrides(PITCH)
+    zp = cfg.geometry.teeth_planet
+    mesh = cfg.planets
+    prep, kc, g = _slot_sweep(cfg, mesh, zp)
+    _, kh, _ = _slot_sweep(healthy, mesh, zp)
+    cracked = np.argwhere(kc[:, 0] < kh[:, 0] * (1 - 1e-6))[:, 0]  # cycles at which slot 0 holds tooth k's pair
+    assert cracked.size == 1
+    layout_ring_side = cfg.geometry.teeth_sun + cfg.geometry.teeth_ring  # planet0_sun_side follows, then ring side
+    c_tooth = prep.excitation.tooth_position[layout_ring_side + zp + k]
+    ring_part = -g[cracked[0], 0] - c_tooth
+    ring_teeth = prep.excitation.tooth_position[cfg.geometry.teeth_sun:layout_ring_side]
+    assert np.min(np.abs(ring_teeth - ring_part)) < 1e-15
+
+
+def test_pitch_deviation_needs_tooth_pairs():
+    with pytest.raises(ConfigError, match="pitch_deviation_fraction"):
+        load_config("paper-4p").with_overrides({"mesh.pitch_deviation_fraction": 0.3})
+    with pytest.raises(ConfigError, match="pitch_deviation_fraction"):
+        load_config("paper-4p").with_overrides({**PITCH, "mesh.pitch_deviation_fraction": 1.5})
