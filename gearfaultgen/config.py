@@ -365,6 +365,9 @@ class MeshSettings:
     manufacturing_errors: bool = _f(True, "manufacturing_errors",
                                     doc="add the grade's transmission error (profile harmonics and runout)")
     tip_relief_m: float = _f(0.0, "tip_relief_um", "m", 1e-6, doc="linear tip relief depth C_a of every tooth")
+    tolerance_fraction: float = _f(1.0, "tolerance_fraction",
+                                   doc="runout and profile deviations as a fraction of their ISO 1328-1 class "
+                                       "tolerance (0 to 1; 1: gears at the limit of their class)")
     pitch_deviation_fraction: float = _f(0.0, "pitch_deviation_fraction",
                                          doc="RMS single pitch deviation of every gear as a fraction of its ISO "
                                              "1328-1 tolerance f_pT (0 to 1), random per tooth; tooth-pair contact")
@@ -379,6 +382,7 @@ class MeshSettings:
         check_type(*_user(self, "stiffness_model"), str, "a model name")
         check_choice(*_user(self, "contact_model"), CONTACT_MODELS)
         check_range(*_user(self, "pitch_deviation_fraction"), 0.0, 1.0)
+        check_range(*_user(self, "tolerance_fraction"), 0.0, 1.0)
         check_finite(*_user(self, "planet_position_error_m"))
         if self.pitch_deviation_fraction > 0 and self.contact_model != "tooth_pairs":
             raise ConfigError(f"`mesh.pitch_deviation_fraction` = {self.pitch_deviation_fraction:g} needs "
@@ -704,7 +708,7 @@ class GearboxConfig:
         if self.operating.initial_carrier_angle_rad == 0.0:  # added later: written only when set (as above)
             out["operating"].pop("initial_carrier_angle_deg")
         for key, default in (("contact_model", "lumped"), ("pitch_deviation_fraction", 0.0),
-                             ("planet_position_error_um", 0.0)):
+                             ("planet_position_error_um", 0.0), ("tolerance_fraction", 1.0)):
             if out["mesh"][key] == default:  # added later: written only when set (recipe digests keep their values)
                 out["mesh"].pop(key)
         return out

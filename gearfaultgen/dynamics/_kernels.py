@@ -100,6 +100,8 @@ class MeshArrays(NamedTuple):
     tooth_offset: np.ndarray = np.zeros((0, 2), dtype=np.int64)  # (P, 2) gear g's teeth start here in tooth_position
     tooth_shift: np.ndarray = np.zeros((0, 2), dtype=np.int64)   # (P, 2) tooth = (E + shift) mod count, E engagement
     tooth_count: np.ndarray = np.zeros((0, 2), dtype=np.int64)   # (P, 2)
+    tooth_slope: np.ndarray = np.zeros(0)       # (T,) profile slope deviation f_Halpha of every tooth flank, m
+    mesh_driver: np.ndarray = np.zeros(0, dtype=np.int64)  # (P,) which of the two gears drives (0 or 1)
 
 
 class BearingArrays(NamedTuple):
@@ -280,7 +282,10 @@ def pair_state(x, om, mpr, mesh, kpm, gpm, gdm):
 
     With tooth positions (``tooth_position``), the pair that entered at engagement ``E = floor(x + k_phase) -
     floor(roll)`` meets tooth ``(E + tooth_shift) mod tooth_count`` of each of its two gears; a flank advanced by
-    ``c`` (m, along the line of action, towards its mate) closes the pair's separation by ``c``."""
+    ``c`` (m, along the line of action, towards its mate) closes the pair's separation by ``c``. Profile slope
+    deviations ``h`` (``tooth_slope``; positive: material added towards the tip) of the driver (whose tip leaves at
+    ``s = eps``) and the driven tooth (whose tip enters at ``s = 0``) close it by ``(h_drv - h_drn) (s / eps -
+    1/2)`` at roll position ``s``, with the matching rate."""
     pair_k, pair_gap, k_offsets, k_period, k_samples = mesh.pair_k, mesh.pair_gap, mesh.k_offsets, mesh.k_period, \
         mesh.k_samples
     n_slot = pair_k.shape[0]
@@ -318,8 +323,15 @@ def pair_state(x, om, mpr, mesh, kpm, gpm, gdm):
                         mesh.tooth_count[p, 0]
                     tb = ((eng + mesh.tooth_shift[p, 1]) % mesh.tooth_count[p, 1] + mesh.tooth_count[p, 1]) % \
                         mesh.tooth_count[p, 1]
-                    gpm[p, m] -= mesh.tooth_position[mesh.tooth_offset[p, 0] + ta] + \
-                        mesh.tooth_position[mesh.tooth_offset[p, 1] + tb]
+                    ia = mesh.tooth_offset[p, 0] + ta
+                    ib = mesh.tooth_offset[p, 1] + tb
+                    gpm[p, m] -= mesh.tooth_position[ia] + mesh.tooth_position[ib]
+                    h = mesh.tooth_slope[ib] - mesh.tooth_slope[ia]
+                    if mesh.mesh_driver[p] == 0:
+                        h = -h
+                    if h != 0.0:
+                        gpm[p, m] -= h * (roll / mesh.pair_eps[p] - 0.5)
+                        gdm[p, m] -= h / mesh.pair_eps[p] * mpr * om
 
 
 def lu_solve(A, b, piv, x, n):

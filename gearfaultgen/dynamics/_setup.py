@@ -261,9 +261,14 @@ def mesh_arrays(prep: Prepared) -> _kernels.MeshArrays:
                   pair_c_per_k=np.ascontiguousarray(model.mesh_damping / st.mean(), dtype=float),
                   pair_engaged=int(prep.pairs.engaged), pair_roll=np.ascontiguousarray(prep.pairs.roll, dtype=float),
                   pair_eps=_pair_eps(prep))
-        positions = getattr(prep.excitation, "tooth_position", np.zeros(0)) if prep.excitation is not None else None
-        if positions is not None and positions.size:
-            te.update(tooth_position=np.ascontiguousarray(positions, dtype=float),
+        exc = prep.excitation
+        positions = exc.tooth_position if exc is not None else np.zeros(0)
+        slopes = exc.tooth_slope if exc is not None else np.zeros(0)
+        if positions.size or slopes.size:
+            n_t = max(positions.size, slopes.size)
+            te.update(tooth_position=np.ascontiguousarray(positions if positions.size else np.zeros(n_t), dtype=float),
+                      tooth_slope=np.ascontiguousarray(slopes if slopes.size else np.zeros(n_t), dtype=float),
+                      mesh_driver=np.array([0] * prep.model.planets + [1] * prep.model.planets, dtype=np.int64),
                       tooth_offset=np.ascontiguousarray(prep.pairs.tooth_offset),
                       tooth_shift=np.ascontiguousarray(prep.pairs.tooth_shift),
                       tooth_count=np.ascontiguousarray(prep.pairs.tooth_count))

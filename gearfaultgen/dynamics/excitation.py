@@ -152,6 +152,8 @@ class TransmissionError:
     tooth_position : ndarray (T,)
         Position deviation of every tooth flank (m; layout :func:`gearfaultgen.mesh.pairs.tooth_layout`) for
         tooth-pair contact; empty without pitch deviations.
+    tooth_slope : ndarray (T,)
+        Profile slope deviation ``f_Halpha`` of every tooth flank (m; same layout) for tooth-pair contact.
     info : dict
         JSON-able record: grade, ISO tolerances per gear (um), drawn angles (rad), tip relief.
     """
@@ -163,6 +165,7 @@ class TransmissionError:
     relief: np.ndarray
     info: dict
     tooth_position: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    tooth_slope: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def n_terms(self) -> int:
@@ -231,6 +234,7 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
     elif not isinstance(rng, np.random.Generator):
         raise ConfigError(f"`rng` must be a numpy.random.Generator or None, got {type(rng).__name__}")
     ms = config.mesh
+    pairs = ms.contact_model == "tooth_pairs"
     n_pl = model.planets
     n_p = 2 * n_pl
     phase_p = np.asarray(stiffness.phase_cycles, dtype=float)
@@ -262,10 +266,12 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
         f_sp = math.hypot(tol["sun"]["F_alphaT"], tol["planet"]["F_alphaT"]) * 1e-6
         f_rp = math.hypot(tol["ring"]["F_alphaT"], tol["planet"]["F_alphaT"]) * 1e-6
         is_sp = np.arange(n_p) < n_pl
-        for i, k in enumerate(PROFILE_ORDERS):
-            amp = np.where(is_sp, f_sp, f_rp) / (math.pi * k)
-            add(f"profile_{k}", k, amp, 2 * np.pi * k * phase_p + np.where(is_sp, theta[0, i], theta[1, i]))
-        e_s, e_p, e_r = (0.5 * tol[name]["F_rT"] * 1e-6 for name in ("sun", "planet", "ring"))
+        frac = ms.tolerance_fraction
+        if not pairs:  # tooth-pair contact: each pair's own profile slope instead (_tooth_deviations)
+            for i, k in enumerate(PROFILE_ORDERS):
+                amp = frac * np.where(is_sp, f_sp, f_rp) / (math.pi * k)
+                add(f"profile_{k}", k, amp, 2 * np.pi * k * phase_p + np.where(is_sp, theta[0, i], theta[1, i]))
+        e_s, e_p, e_r = (frac * 0.5 * tol[name]["F_rT"] * 1e-6 for name in ("sun", "planet", "ring"))
         zero = np.zeros(n_p)
         sun_amp, sun_ph = zero.copy(), zero.copy()
         sun_amp[:n_pl] = e_s
@@ -308,44 +314,69 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
         amp[0], amp[n_pl] = abs(math.cos(a_s) * t), abs(math.cos(a_r) * t)
         add("planet_position", 0.0, amp, np.full(n_p, math.pi / 2 if t > 0 else -math.pi / 2))
         info["planet_position_error_m"] = t
-    positions = np.zeros(0)
-    if ms.pitch_deviation_fraction > 0 and g is not None:
-        positions = _tooth_positions(config, n_pl, rng, info)
+    positions = slopes = np.zeros(0)
+    if pairs and g is not None and (ms.pitch_deviation_fraction > 0 or ms.manufacturing_errors):
+        positions, slopes = _tooth_deviations(config, n_pl, rng, info)
     if labels:
         amp_arr, ph_arr = np.stack(amps, axis=1), np.stack(phases, axis=1)
     else:
         amp_arr, ph_arr = np.zeros((n_p, 0)), np.zeros((n_p, 0))
     return TransmissionError(labels=tuple(labels), order=np.asarray(orders, dtype=float), amplitude_m=amp_arr,
-                             phase_rad=ph_arr, relief=relief, info=info, tooth_position=positions)
+                             phase_rad=ph_arr, relief=relief, info=info, tooth_position=positions,
+                             tooth_slope=slopes)
 
 
-def _tooth_positions(config, n_pl: int, rng: np.random.Generator, info: dict) -> np.ndarray:
-    """Random tooth-flank positions (m) with single pitch deviations of the set RMS (drawn after every other term).
+#: Profile slope deviation of a tooth: this share of its gear's drawn systematic value, the rest random per tooth.
+PROFILE_SYSTEMATIC_SHARE = 0.8
 
-    Each flank's tooth positions ``c_i`` are independent normal draws, made zero-mean and scaled so that the RMS
-    of the single pitch deviations ``f_p,i = c_i - c_{i-1}`` (around the gear) is ``fraction * f_pT`` exactly;
-    the cumulative pitch deviation is then that of independent positions (range about 3.5 x the RMS single
-    pitch deviation), the once-per-revolution runout a separate term. Order of the draws: the flanks of
-    :func:`gearfaultgen.mesh.pairs.tooth_layout`."""
+
+def _tooth_deviations(config, n_pl: int, rng: np.random.Generator, info: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Per-tooth flank positions and profile slope deviations (m) for tooth-pair contact, drawn after every other
+    term, flank by flank in the order of :func:`gearfaultgen.mesh.pairs.tooth_layout`.
+
+    Positions (``mesh.pitch_deviation_fraction`` > 0): the tooth positions ``c_i`` are independent normal draws,
+    made zero-mean and scaled so that the RMS of the single pitch deviations ``f_p,i = c_i - c_{i-1}`` (around the
+    gear) is ``fraction * f_pT`` exactly; the cumulative pitch deviation is then that of independent positions
+    (range about 3.5 x the RMS single pitch deviation), the once-per-revolution runout a separate term.
+
+    Profile slope (``mesh.manufacturing_errors``): ``f_Halpha,i = tolerance_fraction * f_HalphaT * (0.8 v + 0.2
+    w_i)``, ``v`` one uniform draw on [-1, 1] per flank (the systematic slope of its grinding or hobbing) and
+    ``w_i`` uniform on [-1, 1] per tooth, so every tooth is inside its class for a fraction <= 1. A pair's
+    separation from it is linear along its path of contact (:mod:`gearfaultgen.dynamics._kernels`)."""
     from ..mesh.pairs import tooth_layout
 
     g = config.geometry
+    ms = config.mesh
     m_mm = g.module_m * 1e3
-    frac = config.mesh.pitch_deviation_fraction
     layout = tooth_layout(g, n_pl)
-    out = np.zeros(sum(z for _, z in layout.values()))
-    rms, ranges = {}, {}
+    positions = np.zeros(sum(z for _, z in layout.values()))
+    slopes = np.zeros_like(positions)
+    rms, ranges, systematic = {}, {}, {}
     for name, (o, z) in layout.items():
         gear = name if name in ("sun", "ring") else "planet"
         teeth = {"sun": g.teeth_sun, "ring": g.teeth_ring, "planet": g.teeth_planet}[gear]
-        f_pt = iso1328_tolerances(config.mesh.accuracy_grade, m_mm, teeth * m_mm)["f_pT"] * 1e-6
-        c = rng.standard_normal(z)
-        c -= c.mean()
-        target = frac * f_pt
-        c *= target / math.sqrt(np.mean((c - np.roll(c, 1)) ** 2))
-        out[o:o + z] = c
-        rms[name] = target
-        ranges[name] = float(np.ptp(c))
-    info["pitch_deviation"] = {"fraction": frac, "single_pitch_rms_m": rms, "cumulative_pitch_range_m": ranges,
-                               "distribution": "independent normal tooth positions, single pitch RMS fraction * f_pT"}
-    return out
+        tol = iso1328_tolerances(ms.accuracy_grade, m_mm, teeth * m_mm)
+        if ms.pitch_deviation_fraction > 0:
+            c = rng.standard_normal(z)
+            c -= c.mean()
+            target = ms.pitch_deviation_fraction * tol["f_pT"] * 1e-6
+            c *= target / math.sqrt(np.mean((c - np.roll(c, 1)) ** 2))
+            positions[o:o + z] = c
+            rms[name] = target
+            ranges[name] = float(np.ptp(c))
+        if ms.manufacturing_errors:
+            v = float(rng.uniform(-1.0, 1.0))
+            w = rng.uniform(-1.0, 1.0, size=z)
+            share = PROFILE_SYSTEMATIC_SHARE
+            slopes[o:o + z] = ms.tolerance_fraction * tol["f_HalphaT"] * 1e-6 * (share * v + (1.0 - share) * w)
+            systematic[name] = ms.tolerance_fraction * tol["f_HalphaT"] * 1e-6 * share * v
+    if rms:
+        info["pitch_deviation"] = {"fraction": ms.pitch_deviation_fraction, "single_pitch_rms_m": rms,
+                                   "cumulative_pitch_range_m": ranges,
+                                   "distribution": "independent normal tooth positions, single pitch RMS "
+                                                   "fraction * f_pT"}
+    if systematic:
+        info["profile_slope"] = {"tolerance_fraction": ms.tolerance_fraction, "systematic_m": systematic,
+                                 "distribution": "fraction * f_HalphaT * (0.8 v + 0.2 w_i), v per flank and w_i "
+                                                 "per tooth uniform on [-1, 1]"}
+    return positions, slopes
