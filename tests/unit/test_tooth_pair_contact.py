@@ -279,3 +279,42 @@ def test_pitch_deviation_needs_tooth_pairs():
         load_config("paper-4p").with_overrides({"mesh.pitch_deviation_fraction": 0.3})
     with pytest.raises(ConfigError, match="pitch_deviation_fraction"):
         load_config("paper-4p").with_overrides({**PITCH, "mesh.pitch_deviation_fraction": 1.5})
+
+
+def test_profile_slope_closes_the_pair_towards_each_tip():
+    """A driver tooth with material added towards its tip (slope deviation h > 0) meets its mate early near its tip
+    (s = eps, where the driver's tip leaves): the separation falls linearly by h over the path of contact; the
+    driven tooth's slope acts the other way (its tip enters at s = 0)."""
+    cfg = load_config("paper-4p").with_overrides({"mesh.contact_model": "tooth_pairs", "mesh.tolerance_fraction": 0.5})
+    from gearfaultgen.dynamics._setup import mesh_arrays, prepare
+
+    prep = prepare(cfg)
+    m = mesh_arrays(prep)
+    mesh = 0  # planet 1's sun-planet mesh: the sun drives
+    kpm = np.zeros((2 * cfg.planets, prep.pairs.n_slots))
+    gpm, gdm = np.zeros_like(kpm), np.zeros_like(kpm)
+    fr = np.linspace(0.05, 0.6, 12)
+    gaps = []
+    for f in fr:
+        _kernels.pair_state(3 + f - m.k_phase[mesh], prep.carrier_speed, prep.mesh_per_rad, m, kpm, gpm, gdm)
+        gaps.append(gpm[mesh, 0])
+    slope = np.polyfit(fr, gaps, 1)[0]
+    eng = 3  # slot 0 at table cycle 3
+    ts, tp = prep.pairs.tooth_shift[mesh], prep.pairs.tooth_count[mesh]
+    o = prep.pairs.tooth_offset[mesh]
+    h_sun = prep.excitation.tooth_slope[o[0] + (eng + ts[0]) % tp[0]]
+    h_planet = prep.excitation.tooth_slope[o[1] + (eng + ts[1]) % tp[1]]
+    assert slope == pytest.approx(-(h_sun - h_planet) / prep.pairs.contact_ratio[0], rel=1e-6)
+    assert np.all(np.abs(prep.excitation.tooth_slope) <= 0.5 * 1e-6 * 10.0)  # inside half of any f_HalphaT here
+
+
+def test_tolerance_fraction_scales_the_runout_and_keeps_the_lumped_default():
+    from gearfaultgen.dynamics._setup import prepare
+
+    full = prepare(load_config("paper-4p")).excitation
+    half = prepare(load_config("paper-4p").with_overrides({"mesh.tolerance_fraction": 0.5})).excitation
+    np.testing.assert_allclose(half.amplitude_m, 0.5 * full.amplitude_m, rtol=1e-15)
+    np.testing.assert_array_equal(half.phase_rad, full.phase_rad)
+    pairs = prepare(load_config("paper-4p").with_overrides({"mesh.contact_model": "tooth_pairs"})).excitation
+    assert not any(label.startswith("profile_") for label in pairs.labels)  # per pair instead
+    assert "profile_slope" in pairs.info
