@@ -294,7 +294,7 @@ class Supports:
         check_choice(*_user(self, "planet_bearing_model"), ("needle", "constant"))
         check_positive(*_user(self, "planet_bearing_stiffness_n_per_m"))
         for name in ("sun", "ring", "carrier"):
-            check_nonnegative(*_user(self, f"{name}_support_stiffness_n_per_m"))
+            check_positive(*_user(self, f"{name}_support_stiffness_n_per_m"))  # a floating member: small, not 0
             check_nonnegative(*_user(self, f"{name}_torsional_stiffness_n_per_m"))
         check_range(*_user(self, "damping_ratio"), 0.0, 1.0)
 
@@ -365,6 +365,9 @@ class MeshSettings:
     manufacturing_errors: bool = _f(True, "manufacturing_errors",
                                     doc="add the grade's transmission error (profile harmonics and runout)")
     tip_relief_m: float = _f(0.0, "tip_relief_um", "m", 1e-6, doc="linear tip relief depth C_a of every tooth")
+    tip_relief_length_m: float = _f(0.0, "tip_relief_length_mm", "m", 1e-3,
+                                    doc="roll length of the tip relief along the path of contact; 0 = long relief "
+                                        "(from the tip to the start of single-tooth contact)")
     tolerance_fraction: float = _f(1.0, "tolerance_fraction",
                                    doc="runout and profile deviations as a fraction of their ISO 1328-1 class "
                                        "tolerance (0 to 1; 1: gears at the limit of their class)")
@@ -383,6 +386,7 @@ class MeshSettings:
         check_choice(*_user(self, "contact_model"), CONTACT_MODELS)
         check_range(*_user(self, "pitch_deviation_fraction"), 0.0, 1.0)
         check_range(*_user(self, "tolerance_fraction"), 0.0, 1.0)
+        check_nonnegative(*_user(self, "tip_relief_length_m"))
         check_finite(*_user(self, "planet_position_error_m"))
         if self.pitch_deviation_fraction > 0 and self.contact_model != "tooth_pairs":
             raise ConfigError(f"`mesh.pitch_deviation_fraction` = {self.pitch_deviation_fraction:g} needs "
@@ -708,7 +712,8 @@ class GearboxConfig:
         if self.operating.initial_carrier_angle_rad == 0.0:  # added later: written only when set (as above)
             out["operating"].pop("initial_carrier_angle_deg")
         for key, default in (("contact_model", "lumped"), ("pitch_deviation_fraction", 0.0),
-                             ("planet_position_error_um", 0.0), ("tolerance_fraction", 1.0)):
+                             ("planet_position_error_um", 0.0), ("tolerance_fraction", 1.0),
+                             ("tip_relief_length_mm", 0.0)):
             if out["mesh"][key] == default:  # added later: written only when set (recipe digests keep their values)
                 out["mesh"].pop(key)
         return out

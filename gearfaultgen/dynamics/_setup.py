@@ -186,7 +186,7 @@ def _pair_tables(config, stiffness):
     separation: the fault's pit plus the tip relief at the pair's roll position
     (:func:`.excitation.tip_relief_separation`)."""
     from ..mesh.pairs import build_pair_tables
-    from .excitation import tip_relief_separation
+    from .excitation import relief_length_pitches, tip_relief_separation
 
     if stiffness.samples_per_cycle < 8 or not all(math.isfinite(e) for e in stiffness.contact_ratio):
         raise ConfigError("`mesh.contact_model` = \"tooth_pairs\" needs gear-geometry mesh stiffness tables (the "
@@ -199,8 +199,9 @@ def _pair_tables(config, stiffness):
         n_pl = config.planets
         for p in range(stiffness.n_pairs):
             sl = slice(int(stiffness.offsets[p]), int(stiffness.offsets[p + 1]))
+            pair = "sun_planet" if p < n_pl else "ring_planet"
             eps = pairs.contact_ratio[0 if p < n_pl else 1]
-            gap[:, sl] += tip_relief_separation(pairs.roll[:, sl], eps, c_a)
+            gap[:, sl] += tip_relief_separation(pairs.roll[:, sl], eps, c_a, relief_length_pitches(config, pair, eps))
     gap.setflags(write=False)
     return pairs, gap
 

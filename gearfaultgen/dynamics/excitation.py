@@ -91,7 +91,7 @@ import numpy as np
 from .._validation import ConfigError
 
 __all__ = ["DEFAULT_SEED", "TransmissionError", "build_transmission_error", "iso1328_round",
-           "iso1328_tolerances", "tip_relief_separation"]
+           "iso1328_tolerances", "relief_length_pitches", "tip_relief_separation"]
 
 #: Seed of the generator used for the random TE phases when no generator is passed.
 DEFAULT_SEED = 1328
@@ -206,7 +206,7 @@ def _relief_table(config, stiffness, pair_index: int, pair: str, c_a: float) -> 
     n_cyc = int(math.ceil(eps))
     s = np.arange(n_cyc * s_per) / s_per
     k1 = np.where(s < eps - 1e-12, model.single_pair(pair, s), 0.0)
-    length = max(eps - 1.0, 1e-6)
+    length = relief_length_pitches(config, pair, eps)
     d = c_a * (np.maximum(0.0, 1.0 - s / length) + np.maximum(0.0, 1.0 - (eps - s) / length))
     d = np.where(s < eps - 1e-12, d, 0.0)
     num = (k1 * d).reshape(n_cyc, s_per).sum(axis=0)
@@ -214,14 +214,31 @@ def _relief_table(config, stiffness, pair_index: int, pair: str, c_a: float) -> 
     return num / np.where(den > 0, den, 1.0)
 
 
-def tip_relief_separation(roll, contact_ratio: float, c_a: float) -> np.ndarray:
+def relief_length_pitches(config, pair: str, contact_ratio: float) -> float:
+    """Roll length of the tip relief in base pitches: ``mesh.tip_relief_length_mm`` over the pair's base pitch, or
+    the long relief ``eps - 1``; a ConfigError beyond the path of contact (``eps`` base pitches)."""
+    eps = float(contact_ratio)
+    length = config.mesh.tip_relief_length_m
+    if length <= 0.0:
+        return max(eps - 1.0, 1e-6)
+    from ..mesh.potential_energy import pair_geometry
+
+    p_b = pair_geometry(config.geometry, pair).base_pitch
+    if length / p_b > eps:
+        raise ConfigError(f"`mesh.tip_relief_length_mm` = {length * 1e3:g} is longer than the {pair.replace('_', '-')} "
+                          f"path of contact ({eps * p_b * 1e3:.3g} mm, eps = {eps:.3f} base pitches of "
+                          f"{p_b * 1e3:.3g} mm); allowed: 0 (long relief) to {eps * p_b * 1e3:.3g} mm")
+    return length / p_b
+
+
+def tip_relief_separation(roll, contact_ratio: float, c_a: float, length: float | None = None) -> np.ndarray:
     """Separation (m) that a linear long tip relief of depth ``c_a`` on both gears gives a tooth pair at roll
     positions ``roll`` (base pitches from its entry into contact; negative: no pair, 0 returned):
-    ``d(s) = C_a (max(0, 1 - s/L) + max(0, 1 - (eps - s)/L))`` with ``L = eps - 1`` (the module docstring);
-    beyond ``eps`` its linear continuation (the kernel interpolates up to the tip with it)."""
+    ``d(s) = C_a (max(0, 1 - s/L) + max(0, 1 - (eps - s)/L))`` with ``L = eps - 1`` (the module docstring) or
+    ``length`` base pitches; beyond ``eps`` its linear continuation (the kernel interpolates up to the tip with it)."""
     roll = np.asarray(roll, dtype=float)
     eps = float(contact_ratio)
-    length = max(eps - 1.0, 1e-6)
+    length = max(eps - 1.0, 1e-6) if length is None else float(length)
     d = c_a * (np.maximum(0.0, 1.0 - roll / length) + np.maximum(0.0, 1.0 - (eps - roll) / length))
     return np.where(roll >= 0.0, d, 0.0)
 

@@ -64,7 +64,7 @@ CASES = [
     (BASE, "bearings.needle.roller_diameter_mm", 5.0,
      "`bearings.needle.roller_count` = 26 rollers of `bearings.needle.roller_diameter_mm` = 5 do not fit"),
     (BASE, "bearings.support_stiffness_n_per_m.sun", -1e8,
-     "`bearings.support_stiffness_n_per_m.sun` must be >= 0, got -100000000.0"),
+     "`bearings.support_stiffness_n_per_m.sun` must be > 0, got -100000000.0"),
     (BASE, "bodies.inertia_kg_m2.sun", -0.5, "`bodies.inertia_kg_m2.sun` must be >= 0, got -0.5"),
     (BASE, "mesh.backlash_um", -3.0, "`mesh.backlash_um` must be >= 0, got -3.0"),
     (BASE, "mesh.transmission_error_um", -1.5, "`mesh.transmission_error_um` must be >= 0, got -1.5"),

@@ -318,3 +318,28 @@ def test_tolerance_fraction_scales_the_runout_and_keeps_the_lumped_default():
     pairs = prepare(load_config("paper-4p").with_overrides({"mesh.contact_model": "tooth_pairs"})).excitation
     assert not any(label.startswith("profile_") for label in pairs.labels)  # per pair instead
     assert "profile_slope" in pairs.info
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"mesh.tip_relief_um": 5.0, "mesh.tip_relief_length_mm": 50.0}, r"`mesh.tip_relief_length_mm` = 50 is longer"),
+    ({"mesh.pitch_deviation_fraction": -0.1}, r"pitch_deviation_fraction"),
+    ({"mesh.tolerance_fraction": 1.2}, r"tolerance_fraction"),
+    ({"bearings.support_stiffness_n_per_m.sun": 0.0}, r"`bearings.support_stiffness_n_per_m.sun` must be > 0"),
+])
+def test_bad_input_names_the_key_and_the_limit(overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        cfg = load_config("paper-4p").with_overrides({"mesh.contact_model": "tooth_pairs", **overrides})
+        simulate_dynamics(cfg, duration_s=0.001, store_states=False)
+
+
+def test_a_short_relief_separates_only_near_the_tips(paper):
+    """Relief over 0.2 base pitches: no separation in the middle of the path of contact; C_a at each tip."""
+    from gearfaultgen.dynamics.excitation import relief_length_pitches
+
+    cfg, _, pt = paper
+    eps = pt.contact_ratio[0]
+    c = cfg.with_overrides({"mesh.tip_relief_length_mm": 0.2 * math.pi * 2.0 * math.cos(cfg.geometry.pressure_angle_rad)})
+    length = relief_length_pitches(c, PAIR, eps)
+    assert length == pytest.approx(0.2, rel=1e-9)
+    s = np.array([0.0, 0.1, 0.2, 0.5 * eps, eps - 0.2, eps - 1e-9])
+    np.testing.assert_allclose(tip_relief_separation(s, eps, 5e-6, length), [5e-6, 2.5e-6, 0, 0, 0, 5e-6], atol=1e-12)
