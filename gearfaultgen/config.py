@@ -387,7 +387,7 @@ class MeshSettings:
         check_range(*_user(self, "pitch_deviation_fraction"), 0.0, 1.0)
         check_range(*_user(self, "tolerance_fraction"), 0.0, 1.0)
         check_nonnegative(*_user(self, "tip_relief_length_m"))
-        check_finite(*_user(self, "planet_position_error_m"))
+        check_range(*_user(self, "planet_position_error_m"), -1000.0, 1000.0)  # um: a pin error, not a redesign
         if self.pitch_deviation_fraction > 0 and self.contact_model != "tooth_pairs":
             raise ConfigError(f"`mesh.pitch_deviation_fraction` = {self.pitch_deviation_fraction:g} needs "
                               "`mesh.contact_model = \"tooth_pairs\"` (each pair meets its own teeth); the lumped "
