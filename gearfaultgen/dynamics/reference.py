@@ -2,7 +2,9 @@
 
 Used by the tests and the benchmark to cross-check the Newmark kernels. The backlash dead zone is
 evaluated directly (``g(d) = d - b`` above ``b``, ``d + b`` below ``-b``, 0 between; mesh damping only in
-contact), so no contact-state iteration is involved.
+contact), so no contact-state iteration is involved. With tooth-pair contact each pair's force is evaluated
+directly as ``max(0, k_m (delta - e - b - g_m) + c_m (delta' - e' - g_m'))`` (the back side, when no pair pushes
+and ``delta - e < -b``, as the lumped mesh), again without the kernel's active-set iteration.
 
 References
 ----------
@@ -31,6 +33,8 @@ def reference_rhs(config, prep, *, warmup: float = 0.0, duration: float = 1.0):
     tab = inp.bearings.table
     s_b = tab.shape[2]
     kp, e, edot = np.empty(d.shape[0]), np.empty(d.shape[0]), np.empty(d.shape[0])
+    pairs = mesh.pair_k.shape[0] > 0
+    kpm, gpm, gdm = (np.zeros((d.shape[0], max(1, mesh.pair_k.shape[0]))) for _ in range(3))
     n = model.n_dof
     kc, cc, gyro, kom = model.k_const, model.c_const, model.gyro, model.k_omega
     mc, cb = model.mesh_damping, model.bearing_damping
@@ -48,6 +52,14 @@ def reference_rhs(config, prep, *, warmup: float = 0.0, duration: float = 1.0):
         else:
             g, on = delta, np.ones_like(delta, dtype=bool)
         fm = kp * g + np.where(on, mc * ddot, 0.0)
+        if pairs:
+            _kernels.pair_state(x, om, mpr, mesh, kpm, gpm, gdm)
+            cpm = mesh.pair_c_per_k[:, None] * kpm
+            f_pair = kpm * (delta[:, None] - bl - gpm) + cpm * (ddot[:, None] - gdm)
+            drive = np.where((kpm > 0) & (f_pair > 0), f_pair, 0.0).sum(axis=1)
+            pushing = ((kpm > 0) & (f_pair > 0)).any(axis=1)
+            back = ~pushing & (delta < -bl)
+            fm = np.where(pushing, drive, np.where(back, kp * (delta + bl) + mc * ddot, 0.0))
         force = prep.f0 + al * prep.f_acc - (cc + om * gyro) @ v - (kc - om * om * kom) @ q - d.T @ fm
         j, j1, fr = _kernels.periodic_interval(cpr * phi * s_b, s_b)
         for p in range(model.planets):

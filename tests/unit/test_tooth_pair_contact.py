@@ -343,3 +343,47 @@ def test_a_short_relief_separates_only_near_the_tips(paper):
     assert length == pytest.approx(0.2, rel=1e-9)
     s = np.array([0.0, 0.1, 0.2, 0.5 * eps, eps - 0.2, eps - 1e-9])
     np.testing.assert_allclose(tip_relief_separation(s, eps, 5e-6, length), [5e-6, 2.5e-6, 0, 0, 0, 5e-6], atol=1e-12)
+
+
+def _against_solve_ivp(load, relief_um, step_us, t_end):
+    """DTE against the reference over ``t_end`` from rest: max and RMS error and fluctuation, the run's contact."""
+    from gearfaultgen.dynamics._setup import prepare
+    from gearfaultgen.dynamics.reference import solve_reference
+    from gearfaultgen.mesh import build_mesh_stiffness
+
+    cfg = load_config("paper-4p").with_overrides({
+        "mesh.contact_model": "tooth_pairs", "operating.load_torque_nm": load, "mesh.tip_relief_um": relief_um,
+        "solver.time_step_us": step_us, "solver.beta": 1 / 12, "solver.warmup_s": 0.0, "mesh.tolerance_fraction": 0.5})
+    st = build_mesh_stiffness(cfg)
+    res = simulate_dynamics(cfg, stiffness=st, duration_s=t_end, record_rate_hz=100_000, antialias=False,
+                            store_states=False)
+    prep = prepare(cfg, stiffness=st)
+    sol = solve_reference(cfg, prep, t_end, res.time_s, rtol=1e-8)
+    assert sol.status == 0
+    ref = prep.model.mesh_vectors() @ sol.y[:prep.model.n_dof]
+    fluct = ref - ref.mean(axis=1, keepdims=True)
+    return dict(max_err=float(np.abs(res.dte_m - ref).max()), max_fluct=float(np.abs(fluct).max()),
+                rms_err=float(np.sqrt(np.mean((res.dte_m - ref) ** 2))), rms_fluct=float(np.sqrt(np.mean(fluct ** 2))),
+                contact=res.contact)
+
+
+@pytest.mark.slow
+def test_newmark_tooth_pairs_match_solve_ivp_in_full_contact():
+    """The kernel's active-set iteration against an independent integrator (scipy RK45) of the same equations with
+    each pair's force evaluated directly as max(0, spring + damper): 1500 N m, 8 um relief, pairs entering and
+    leaving as the mesh turns."""
+    r = _against_solve_ivp(1500.0, 8.0, 2.5, 0.004)
+    assert max(r["contact"]["loss_fraction"]) == 0.0
+    assert r["rms_err"] < 0.02 * r["rms_fluct"], r
+    assert r["max_err"] < 0.06 * r["max_fluct"], r
+
+
+@pytest.mark.slow
+def test_newmark_tooth_pairs_converge_to_solve_ivp_while_rattling():
+    """At the preset's 100 N m the runout unloads pairs and meshes (contact lost in 16-85 % of the steps): the
+    impacts make the step error first order, and the kernel converges to the reference as the step shrinks."""
+    coarse = _against_solve_ivp(100.0, 0.7, 2.5, 0.002)
+    fine = _against_solve_ivp(100.0, 0.7, 1.0, 0.002)
+    assert max(fine["contact"]["loss_fraction"]) > 0.1   # the case does rattle
+    assert fine["max_err"] < 0.5 * coarse["max_err"], (fine, coarse)
+    assert fine["max_err"] < 0.05 * fine["max_fluct"], fine
