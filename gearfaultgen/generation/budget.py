@@ -195,6 +195,8 @@ def _meta_columns(recipe) -> list[str]:
               "fault_periods_in_run", "clipped_fraction"}
     if recipe.gearboxes:
         names |= {"gearbox", "teeth_sun", "teeth_planet", "teeth_ring", "planets", "module_mm"}
+    if recipe.config.mesh.contact_model == "tooth_pairs":
+        names |= {"contact_loss_fraction", "min_pair_force_n", "load_sharing_factor"}
     return sorted(names)
 
 

@@ -30,7 +30,7 @@ __all__ = ["class_spectra", "finalize_dataset", "write_data_card"]
 _PER_REV = 1024  # samples per carrier revolution for the order spectra (orders up to 512)
 # Per-run numbers read from the shards' /meta into the manifest (derived quantities and run results).
 _STORED_COLUMNS = ("fault_period_s", "fault_period_samples", "fault_periods_in_run", "mesh_hz", "snr_db",
-                   "clipped_fraction")
+                   "clipped_fraction", "contact_loss_fraction", "min_pair_force_n", "load_sharing_factor")
 
 
 def _run_table(specs: list[RunSpec]):
@@ -280,6 +280,14 @@ def _noise_lines(recipe: Recipe, manifest) -> list[str]:
     if "snr" in models:
         lines.append("- `noise_model = \"snr\"`: white Gaussian noise scaled to each run's own signal power at the "
                      "drawn `snr_db` (no absolute noise floor).")
+    if "contact_loss_fraction" in manifest:  # tooth-pair contact runs
+        loss = manifest["contact_loss_fraction"].astype(float)
+        lines.append(f"- Tooth-pair contact: `contact_loss_fraction` (largest share of solver steps a mesh spent "
+                     f"without a pair in contact) median {loss.median():.3f}, max {loss.max():.3f}; "
+                     f"{int((loss > 0).sum())} of {len(loss)} runs lose contact; least pair force "
+                     f"{manifest['min_pair_force_n'].astype(float).min():.3g} N; load-sharing factor "
+                     f"`load_sharing_factor` {manifest['load_sharing_factor'].astype(float).min():.3f}-"
+                     f"{manifest['load_sharing_factor'].astype(float).max():.3f}.")
     if "clipped_fraction" in manifest:
         cf = manifest["clipped_fraction"].astype(float)
         lines.append(f"- `clipped_fraction`: share of a run's samples the ADC saturated; {int((cf > 0).sum())} of "
