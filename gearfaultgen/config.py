@@ -294,7 +294,7 @@ class Supports:
         check_choice(*_user(self, "planet_bearing_model"), ("needle", "constant"))
         check_positive(*_user(self, "planet_bearing_stiffness_n_per_m"))
         for name in ("sun", "ring", "carrier"):
-            check_nonnegative(*_user(self, f"{name}_support_stiffness_n_per_m"))
+            check_positive(*_user(self, f"{name}_support_stiffness_n_per_m"))  # a floating member: small, not 0
             check_nonnegative(*_user(self, f"{name}_torsional_stiffness_n_per_m"))
         check_range(*_user(self, "damping_ratio"), 0.0, 1.0)
 
@@ -348,6 +348,10 @@ class OperatingPoint:
         return self.input_speed_rad_s / (2 * math.pi)
 
 
+#: ``mesh.contact_model`` values (:class:`MeshSettings`).
+CONTACT_MODELS = ("lumped", "tooth_pairs")
+
+
 @dataclass(frozen=True)
 class MeshSettings:
     """Mesh model choice and mesh nonlinearities."""
@@ -361,9 +365,33 @@ class MeshSettings:
     manufacturing_errors: bool = _f(True, "manufacturing_errors",
                                     doc="add the grade's transmission error (profile harmonics and runout)")
     tip_relief_m: float = _f(0.0, "tip_relief_um", "m", 1e-6, doc="linear tip relief depth C_a of every tooth")
+    tip_relief_length_m: float = _f(0.0, "tip_relief_length_mm", "m", 1e-3,
+                                    doc="roll length of the tip relief along the path of contact; 0 = long relief "
+                                        "(from the tip to the start of single-tooth contact)")
+    tolerance_fraction: float = _f(1.0, "tolerance_fraction",
+                                   doc="runout and profile deviations as a fraction of their ISO 1328-1 class "
+                                       "tolerance (0 to 1; 1: gears at the limit of their class)")
+    pitch_deviation_fraction: float = _f(0.0, "pitch_deviation_fraction",
+                                         doc="RMS single pitch deviation of every gear as a fraction of its ISO "
+                                             "1328-1 tolerance f_pT (0 to 1), random per tooth; tooth-pair contact")
+    planet_position_error_m: float = _f(0.0, "planet_position_error_um", "m", 1e-6,
+                                        doc="tangential position error of the first planet's pin in the carrier "
+                                            "(along the planet's tangential axis; the other planets exact)")
+    contact_model: str = _f("lumped", "contact_model",
+                            doc="'lumped': one spring per mesh (the pairs' summed stiffness, relief as an unloaded "
+                                "TE); 'tooth_pairs': each tooth pair in unilateral contact with its own separation")
 
     def __post_init__(self) -> None:
         check_type(*_user(self, "stiffness_model"), str, "a model name")
+        check_choice(*_user(self, "contact_model"), CONTACT_MODELS)
+        check_range(*_user(self, "pitch_deviation_fraction"), 0.0, 1.0)
+        check_range(*_user(self, "tolerance_fraction"), 0.0, 1.0)
+        check_nonnegative(*_user(self, "tip_relief_length_m"))
+        check_range(*_user(self, "planet_position_error_m"), -1000.0, 1000.0)  # um: a pin error, not a redesign
+        if self.pitch_deviation_fraction > 0 and self.contact_model != "tooth_pairs":
+            raise ConfigError(f"`mesh.pitch_deviation_fraction` = {self.pitch_deviation_fraction:g} needs "
+                              "`mesh.contact_model = \"tooth_pairs\"` (each pair meets its own teeth); the lumped "
+                              "mesh has one spring per mesh")
         check_range(*_user(self, "damping_ratio"), 0.0, 1.0)
         check_nonnegative(*_user(self, "backlash_m"))
         check_nonnegative(*_user(self, "transmission_error_m"))
@@ -683,6 +711,11 @@ class GearboxConfig:
                 out["fault"].pop(f.metadata["toml"][0])
         if self.operating.initial_carrier_angle_rad == 0.0:  # added later: written only when set (as above)
             out["operating"].pop("initial_carrier_angle_deg")
+        for key, default in (("contact_model", "lumped"), ("pitch_deviation_fraction", 0.0),
+                             ("planet_position_error_um", 0.0), ("tolerance_fraction", 1.0),
+                             ("tip_relief_length_mm", 0.0)):
+            if out["mesh"][key] == default:  # added later: written only when set (recipe digests keep their values)
+                out["mesh"].pop(key)
         return out
 
     def to_toml(self) -> str:

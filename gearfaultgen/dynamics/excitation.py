@@ -84,14 +84,14 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .._validation import ConfigError
 
 __all__ = ["DEFAULT_SEED", "TransmissionError", "build_transmission_error", "iso1328_round",
-           "iso1328_tolerances"]
+           "iso1328_tolerances", "relief_length_pitches", "tip_relief_separation"]
 
 #: Seed of the generator used for the random TE phases when no generator is passed.
 DEFAULT_SEED = 1328
@@ -149,6 +149,11 @@ class TransmissionError:
     relief : ndarray
         Tip-relief TE on the mesh-stiffness table grid (same layout as ``MeshStiffnessSet.values``), m; empty
         when there is no relief.
+    tooth_position : ndarray (T,)
+        Position deviation of every tooth flank (m; layout :func:`gearfaultgen.mesh.pairs.tooth_layout`) for
+        tooth-pair contact; empty without pitch deviations.
+    tooth_slope : ndarray (T,)
+        Profile slope deviation ``f_Halpha`` of every tooth flank (m; same layout) for tooth-pair contact.
     info : dict
         JSON-able record: grade, ISO tolerances per gear (um), drawn angles (rad), tip relief.
     """
@@ -159,6 +164,8 @@ class TransmissionError:
     phase_rad: np.ndarray
     relief: np.ndarray
     info: dict
+    tooth_position: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    tooth_slope: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def n_terms(self) -> int:
@@ -199,12 +206,41 @@ def _relief_table(config, stiffness, pair_index: int, pair: str, c_a: float) -> 
     n_cyc = int(math.ceil(eps))
     s = np.arange(n_cyc * s_per) / s_per
     k1 = np.where(s < eps - 1e-12, model.single_pair(pair, s), 0.0)
-    length = max(eps - 1.0, 1e-6)
+    length = relief_length_pitches(config, pair, eps)
     d = c_a * (np.maximum(0.0, 1.0 - s / length) + np.maximum(0.0, 1.0 - (eps - s) / length))
     d = np.where(s < eps - 1e-12, d, 0.0)
     num = (k1 * d).reshape(n_cyc, s_per).sum(axis=0)
     den = k1.reshape(n_cyc, s_per).sum(axis=0)
     return num / np.where(den > 0, den, 1.0)
+
+
+def relief_length_pitches(config, pair: str, contact_ratio: float) -> float:
+    """Roll length of the tip relief in base pitches: ``mesh.tip_relief_length_mm`` over the pair's base pitch, or
+    the long relief ``eps - 1``; a ConfigError beyond the path of contact (``eps`` base pitches)."""
+    eps = float(contact_ratio)
+    length = config.mesh.tip_relief_length_m
+    if length <= 0.0:
+        return max(eps - 1.0, 1e-6)
+    from ..mesh.potential_energy import pair_geometry
+
+    p_b = pair_geometry(config.geometry, pair).base_pitch
+    if length / p_b > eps:
+        raise ConfigError(f"`mesh.tip_relief_length_mm` = {length * 1e3:g} is longer than the {pair.replace('_', '-')} "
+                          f"path of contact ({eps * p_b * 1e3:.3g} mm, eps = {eps:.3f} base pitches of "
+                          f"{p_b * 1e3:.3g} mm); allowed: 0 (long relief) to {eps * p_b * 1e3:.3g} mm")
+    return length / p_b
+
+
+def tip_relief_separation(roll, contact_ratio: float, c_a: float, length: float | None = None) -> np.ndarray:
+    """Separation (m) that a linear long tip relief of depth ``c_a`` on both gears gives a tooth pair at roll
+    positions ``roll`` (base pitches from its entry into contact; negative: no pair, 0 returned):
+    ``d(s) = C_a (max(0, 1 - s/L) + max(0, 1 - (eps - s)/L))`` with ``L = eps - 1`` (the module docstring) or
+    ``length`` base pitches; beyond ``eps`` its linear continuation (the kernel interpolates up to the tip with it)."""
+    roll = np.asarray(roll, dtype=float)
+    eps = float(contact_ratio)
+    length = max(eps - 1.0, 1e-6) if length is None else float(length)
+    d = c_a * (np.maximum(0.0, 1.0 - roll / length) + np.maximum(0.0, 1.0 - (eps - roll) / length))
+    return np.where(roll >= 0.0, d, 0.0)
 
 
 def build_transmission_error(config, model, stiffness, rng: np.random.Generator | None = None) -> TransmissionError:
@@ -215,6 +251,7 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
     elif not isinstance(rng, np.random.Generator):
         raise ConfigError(f"`rng` must be a numpy.random.Generator or None, got {type(rng).__name__}")
     ms = config.mesh
+    pairs = ms.contact_model == "tooth_pairs"
     n_pl = model.planets
     n_p = 2 * n_pl
     phase_p = np.asarray(stiffness.phase_cycles, dtype=float)
@@ -246,10 +283,12 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
         f_sp = math.hypot(tol["sun"]["F_alphaT"], tol["planet"]["F_alphaT"]) * 1e-6
         f_rp = math.hypot(tol["ring"]["F_alphaT"], tol["planet"]["F_alphaT"]) * 1e-6
         is_sp = np.arange(n_p) < n_pl
-        for i, k in enumerate(PROFILE_ORDERS):
-            amp = np.where(is_sp, f_sp, f_rp) / (math.pi * k)
-            add(f"profile_{k}", k, amp, 2 * np.pi * k * phase_p + np.where(is_sp, theta[0, i], theta[1, i]))
-        e_s, e_p, e_r = (0.5 * tol[name]["F_rT"] * 1e-6 for name in ("sun", "planet", "ring"))
+        frac = ms.tolerance_fraction
+        if not pairs:  # tooth-pair contact: each pair's own profile slope instead (_tooth_deviations)
+            for i, k in enumerate(PROFILE_ORDERS):
+                amp = frac * np.where(is_sp, f_sp, f_rp) / (math.pi * k)
+                add(f"profile_{k}", k, amp, 2 * np.pi * k * phase_p + np.where(is_sp, theta[0, i], theta[1, i]))
+        e_s, e_p, e_r = (frac * 0.5 * tol[name]["F_rT"] * 1e-6 for name in ("sun", "planet", "ring"))
         zero = np.zeros(n_p)
         sun_amp, sun_ph = zero.copy(), zero.copy()
         sun_amp[:n_pl] = e_s
@@ -266,7 +305,11 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
                     pair_profile_deviation_m={"sun_planet": f_sp, "ring_planet": f_rp},
                     eccentricity_m={"sun": e_s, "planet": e_p, "ring": e_r})
     relief = np.zeros(0)
-    if ms.tip_relief_m > 0:
+    if ms.contact_model == "tooth_pairs":  # relief and pit are each pair's own separation (_setup._pair_tables)
+        if ms.tip_relief_m > 0 and g is None:
+            raise ConfigError(f"`mesh.tip_relief_um` = {ms.tip_relief_m * 1e6:g} needs a [gearbox] geometry")
+        info["contact_model"] = "tooth_pairs"
+    elif ms.tip_relief_m > 0:
         if g is None:
             raise ConfigError(f"`mesh.tip_relief_um` = {ms.tip_relief_m * 1e6:g} needs a [gearbox] geometry")
         cycle = {0: _relief_table(config, stiffness, 0, "sun_planet", ms.tip_relief_m),
@@ -276,12 +319,81 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
         if relief.size != stiffness.values.size:  # pragma: no cover - same layout by construction
             raise ConfigError("tip relief table does not match the stiffness table layout")
     separation = getattr(stiffness, "fault_separation", np.zeros(0))
-    if separation.size:  # a shallow spall's pit: a separation of its strip, added like relief
+    if separation.size and ms.contact_model != "tooth_pairs":  # a shallow spall's pit: a separation of its strip, added like relief
         relief = separation.copy() if relief.size == 0 else relief + separation
         info["fault_separation_max_m"] = float(separation.max())
+    if ms.planet_position_error_m != 0.0:
+        # a pin displaced by t along planet 1's tangential axis moves both of its flanks by t times the tangential
+        # line-of-action coefficient (-cos alpha_s on the sun mesh, -cos alpha_r on the ring mesh; model.py), and
+        # e_TE = -(d . l) as for runout: constant terms (order 0) of cos(alpha) t on that planet's two meshes
+        t = ms.planet_position_error_m
+        amp = np.zeros(n_p)
+        amp[0], amp[n_pl] = abs(math.cos(a_s) * t), abs(math.cos(a_r) * t)
+        add("planet_position", 0.0, amp, np.full(n_p, math.pi / 2 if t > 0 else -math.pi / 2))
+        info["planet_position_error_m"] = t
+    positions = slopes = np.zeros(0)
+    if pairs and g is not None and (ms.pitch_deviation_fraction > 0 or ms.manufacturing_errors):
+        positions, slopes = _tooth_deviations(config, n_pl, rng, info)
     if labels:
         amp_arr, ph_arr = np.stack(amps, axis=1), np.stack(phases, axis=1)
     else:
         amp_arr, ph_arr = np.zeros((n_p, 0)), np.zeros((n_p, 0))
     return TransmissionError(labels=tuple(labels), order=np.asarray(orders, dtype=float), amplitude_m=amp_arr,
-                             phase_rad=ph_arr, relief=relief, info=info)
+                             phase_rad=ph_arr, relief=relief, info=info, tooth_position=positions,
+                             tooth_slope=slopes)
+
+
+#: Profile slope deviation of a tooth: this share of its gear's drawn systematic value, the rest random per tooth.
+PROFILE_SYSTEMATIC_SHARE = 0.8
+
+
+def _tooth_deviations(config, n_pl: int, rng: np.random.Generator, info: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Per-tooth flank positions and profile slope deviations (m) for tooth-pair contact, drawn after every other
+    term, flank by flank in the order of :func:`gearfaultgen.mesh.pairs.tooth_layout`.
+
+    Positions (``mesh.pitch_deviation_fraction`` > 0): the tooth positions ``c_i`` are independent normal draws,
+    made zero-mean and scaled so that the RMS of the single pitch deviations ``f_p,i = c_i - c_{i-1}`` (around the
+    gear) is ``fraction * f_pT`` exactly; the cumulative pitch deviation is then that of independent positions
+    (range about 3.5 x the RMS single pitch deviation), the once-per-revolution runout a separate term.
+
+    Profile slope (``mesh.manufacturing_errors``): ``f_Halpha,i = tolerance_fraction * f_HalphaT * (0.8 v + 0.2
+    w_i)``, ``v`` one uniform draw on [-1, 1] per flank (the systematic slope of its grinding or hobbing) and
+    ``w_i`` uniform on [-1, 1] per tooth, so every tooth is inside its class for a fraction <= 1. A pair's
+    separation from it is linear along its path of contact (:mod:`gearfaultgen.dynamics._kernels`)."""
+    from ..mesh.pairs import tooth_layout
+
+    g = config.geometry
+    ms = config.mesh
+    m_mm = g.module_m * 1e3
+    layout = tooth_layout(g, n_pl)
+    positions = np.zeros(sum(z for _, z in layout.values()))
+    slopes = np.zeros_like(positions)
+    rms, ranges, systematic = {}, {}, {}
+    for name, (o, z) in layout.items():
+        gear = name if name in ("sun", "ring") else "planet"
+        teeth = {"sun": g.teeth_sun, "ring": g.teeth_ring, "planet": g.teeth_planet}[gear]
+        tol = iso1328_tolerances(ms.accuracy_grade, m_mm, teeth * m_mm)
+        if ms.pitch_deviation_fraction > 0:
+            c = rng.standard_normal(z)
+            c -= c.mean()
+            target = ms.pitch_deviation_fraction * tol["f_pT"] * 1e-6
+            c *= target / math.sqrt(np.mean((c - np.roll(c, 1)) ** 2))
+            positions[o:o + z] = c
+            rms[name] = target
+            ranges[name] = float(np.ptp(c))
+        if ms.manufacturing_errors:
+            v = float(rng.uniform(-1.0, 1.0))
+            w = rng.uniform(-1.0, 1.0, size=z)
+            share = PROFILE_SYSTEMATIC_SHARE
+            slopes[o:o + z] = ms.tolerance_fraction * tol["f_HalphaT"] * 1e-6 * (share * v + (1.0 - share) * w)
+            systematic[name] = ms.tolerance_fraction * tol["f_HalphaT"] * 1e-6 * share * v
+    if rms:
+        info["pitch_deviation"] = {"fraction": ms.pitch_deviation_fraction, "single_pitch_rms_m": rms,
+                                   "cumulative_pitch_range_m": ranges,
+                                   "distribution": "independent normal tooth positions, single pitch RMS "
+                                                   "fraction * f_pT"}
+    if systematic:
+        info["profile_slope"] = {"tolerance_fraction": ms.tolerance_fraction, "systematic_m": systematic,
+                                 "distribution": "fraction * f_HalphaT * (0.8 v + 0.2 w_i), v per flank and w_i "
+                                                 "per tooth uniform on [-1, 1]"}
+    return positions, slopes
