@@ -241,12 +241,23 @@ def _signal_lines(recipe: Recipe) -> list[str]:
     else:
         lines.append(f"- Transfer path `{path}`: a static gain per angle, the same at every frequency (no housing "
                      "resonances).")
+    pairs = m.get("contact_model") == "tooth_pairs"
+    if pairs:
+        tol = _or_drawn(recipe, "tolerance_fraction", _fmt(m.get("tolerance_fraction", 1.0)))
+        pitch = _or_drawn(recipe, "pitch_deviation_fraction", _fmt(m.get("pitch_deviation_fraction", 0.0)))
+        pin = _or_drawn(recipe, "planet_position_error_um", f"{_fmt(m.get('planet_position_error_um', 0.0))} um")
+        lines.append(f"- Mesh contact: tooth pairs, each in unilateral contact with its own stiffness and separation "
+                     f"(docs/physical-signal.md, \"Tooth-pair contact\"). Deviations drawn per run from its seed: "
+                     f"profile slope of every tooth {tol} x f_HalphaT x (0.8 v + 0.2 w), v per flank and w per tooth "
+                     f"uniform on [-1, 1]; runout {tol} x F_rT / 2 per gear; single pitch deviations of RMS {pitch} x "
+                     f"f_pT (normal tooth positions); first planet's pin position error {pin}.")
     if m.get("manufacturing_errors", False):
         grade = _or_drawn(recipe, "accuracy_grade", str(m.get("accuracy_grade", "?")))
         backlash = _or_drawn(recipe, "backlash_um", f"{_fmt(m.get('backlash_um', 0.0))} um")
         relief = _or_drawn(recipe, "tip_relief_um", f"{_fmt(m.get('tip_relief_um', 0.0))} um")
-        lines.append(f"- Gear excitation: manufacturing transmission error of ISO 1328-1 class {grade} (profile mesh "
-                     f"harmonics, sun/planet/ring runout; phases drawn per run), backlash {backlash} (half-width), "
+        parts = "profile slope per tooth" if pairs else "profile mesh harmonics"
+        lines.append(f"- Gear excitation: manufacturing transmission error of ISO 1328-1 class {grade} ({parts}, "
+                     f"sun/planet/ring runout; phases drawn per run), backlash {backlash} (half-width), "
                      f"tip relief {relief}.")
     else:
         lines.append(f"- Gear excitation: ideal gears (no manufacturing transmission error), backlash "

@@ -116,6 +116,11 @@ PARAMETERS: dict[str, str] = {
     # manufacturing quality of the gear set drawn per run: ISO 1328-1 class and linear tip relief
     "accuracy_grade": "mesh.accuracy_grade",
     "tip_relief_um": "mesh.tip_relief_um",
+    # tooth-pair contact (mesh.contact_model = "tooth_pairs"): how far inside their class the gears are
+    "tolerance_fraction": "mesh.tolerance_fraction",
+    "pitch_deviation_fraction": "mesh.pitch_deviation_fraction",
+    "planet_position_error_um": "mesh.planet_position_error_um",
+    "tip_relief_length_mm": "mesh.tip_relief_length_mm",
     # the rig's broadband background (other machinery, the drive motor) at the sensor, physical noise model
     "background_floor_m_s2_per_rthz": "sensor.background.floor_m_s2_per_rthz",
     "background_floor_exponent": "sensor.background.floor_exponent",
