@@ -4,7 +4,9 @@ For each case (the preset at 1100 rpm and its own load unless the case says othe
 signal, no noise): RMS (m/s^2), the energy fraction above 5 kHz and at the first three mesh harmonics (+-3 Hz),
 the ADC clipping of the measured signal, the ring-planet load-sharing factor and, for tooth pairs, the fraction of
 solver steps without a pair in contact (mean over the meshes). The tip relief of a case marked "design" is
-`gearfaultgen.mesh.pairs.design_tip_relief` at the case's sun-planet mesh force.
+`gearfaultgen.mesh.pairs.design_tip_relief` at the case's sun-planet mesh force. Then the crack contrast of some
+cases: a 2.5 mm ring-side crack on planet 1 against the same seed healthy, as the RMS of the difference over the
+healthy RMS (near 1: chaotic, the fault's effect is lost in the decorrelation).
 
     python scripts/measure_contact.py [--duration 1.0] [--json out.json]
 """
@@ -34,13 +36,21 @@ CASES = {
 }
 
 
+#: Crack contrast: the same seed healthy and with a 2.5 mm ring-side root crack on planet 1, tooth 0.
+CRACK = {"fault.type": "crack", "fault.depth_mm": 2.5, "fault.gear": "planet", "fault.flank": "ring_side"}
+CONTRAST_CASES = ("lumped, preset", "tooth pairs, design relief, tolerance fraction 0.25",
+                  "lumped, 500 N m, design relief", "tooth pairs, 500 N m, design relief, tolerance fraction 0.5",
+                  "tooth pairs, 500 N m, design relief, ideal gears")
+
+
 def sun_planet_force(cfg) -> float:
     g = cfg.geometry
     t_sun = cfg.operating.load_torque_n_m / (1.0 + g.teeth_ring / g.teeth_sun)
     return t_sun / (cfg.planets * g.base_radius("sun"))
 
 
-def measure(overrides: dict, duration: float) -> dict:
+def clean_signal(overrides: dict, duration: float):
+    """The clean sensor signal of a case (the run's other results too)."""
     from gearfaultgen import load_config, simulation
     from gearfaultgen.mesh.pairs import design_tip_relief
 
@@ -52,7 +62,21 @@ def measure(overrides: dict, duration: float) -> dict:
         c_a = design_tip_relief(cfg.geometry, cfg.material, "sun_planet", sun_planet_force(cfg))
         cfg = cfg.with_overrides({"mesh.tip_relief_um": c_a * 1e6})
     run = simulation.simulate(cfg, seed=1, store_states=False)
-    x = np.asarray(run.sensor.clean, dtype=float).ravel()
+    return np.asarray(run.sensor.clean, dtype=float).ravel(), run, cfg
+
+
+def contrast(overrides: dict, duration: float) -> dict:
+    """RMS of (cracked - healthy) over the healthy RMS, same seed: small when the fault's effect is deterministic,
+    near 1 or above when the response is chaotic (the two runs decorrelate)."""
+    healthy = clean_signal(overrides, duration)[0]
+    cracked = clean_signal({**overrides, **CRACK}, duration)[0]
+    rms = float(np.sqrt(np.mean(healthy ** 2)))
+    return dict(healthy_rms=rms, cracked_rms=float(np.sqrt(np.mean(cracked ** 2))),
+                residual_ratio=float(np.sqrt(np.mean((cracked - healthy) ** 2)) / rms))
+
+
+def measure(overrides: dict, duration: float) -> dict:
+    x, run, cfg = clean_signal(overrides, duration)
     fs = run.sensor.fs_hz
     power = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(x.size))) ** 2
     f = np.fft.rfftfreq(x.size, 1.0 / fs)
@@ -83,9 +107,15 @@ def main() -> None:
         h = " / ".join(f"{100 * v:.2f} %" for v in r["mesh_harmonics"])
         tqdm.write(f"| {name} | {r['tip_relief_um']:.2f} | {r['rms_m_s2']:.1f} | {100 * r['above_5khz']:.0f} % | {h} | "
                    f"{100 * r['clipped_fraction']:.1f} % | {r['load_sharing']:.3f} | {loss} |")
+    print("\n| case (crack contrast) | healthy RMS | cracked RMS | residual / healthy |")
+    print("|---|---|---|---|")
+    crack = {}
+    for name in tqdm(CONTRAST_CASES, desc="crack contrast", leave=False, disable=None):
+        r = crack[name] = contrast(CASES[name], args.duration)
+        tqdm.write(f"| {name} | {r['healthy_rms']:.1f} | {r['cracked_rms']:.1f} | {r['residual_ratio']:.3f} |")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump(out, fh, indent=1)
+            json.dump({"signal": out, "crack_contrast": crack}, fh, indent=1)
 
 
 if __name__ == "__main__":
