@@ -365,6 +365,10 @@ class MeshSettings:
     manufacturing_errors: bool = _f(True, "manufacturing_errors",
                                     doc="add the grade's transmission error (profile harmonics and runout)")
     tip_relief_m: float = _f(0.0, "tip_relief_um", "m", 1e-6, doc="linear tip relief depth C_a of every tooth")
+    tip_relief_design_torque_n_m: float = _f(0.0, "tip_relief_design_torque_nm", "N m",
+                                             doc="design the tip relief for this carrier (output) torque: C_a = the "
+                                                 "single-pair deflection at its sun-planet mesh force (0 = use "
+                                                 "tip_relief_um)")
     tip_relief_length_m: float = _f(0.0, "tip_relief_length_mm", "m", 1e-3,
                                     doc="roll length of the tip relief along the path of contact; 0 = long relief "
                                         "(from the tip to the start of single-tooth contact)")
@@ -387,6 +391,10 @@ class MeshSettings:
         check_range(*_user(self, "pitch_deviation_fraction"), 0.0, 1.0)
         check_range(*_user(self, "tolerance_fraction"), 0.0, 1.0)
         check_nonnegative(*_user(self, "tip_relief_length_m"))
+        check_nonnegative(*_user(self, "tip_relief_design_torque_n_m"))
+        if self.tip_relief_design_torque_n_m > 0 and self.tip_relief_m > 0:
+            raise ConfigError(f"`mesh.tip_relief_um` = {self.tip_relief_m * 1e6:g} and `mesh.tip_relief_design_torque_nm` "
+                              f"= {self.tip_relief_design_torque_n_m:g} both set the tip relief; give one (the other 0)")
         check_range(*_user(self, "planet_position_error_m"), -1000.0, 1000.0)  # um: a pin error, not a redesign
         if self.pitch_deviation_fraction > 0 and self.contact_model != "tooth_pairs":
             raise ConfigError(f"`mesh.pitch_deviation_fraction` = {self.pitch_deviation_fraction:g} needs "
@@ -713,7 +721,7 @@ class GearboxConfig:
             out["operating"].pop("initial_carrier_angle_deg")
         for key, default in (("contact_model", "lumped"), ("pitch_deviation_fraction", 0.0),
                              ("planet_position_error_um", 0.0), ("tolerance_fraction", 1.0),
-                             ("tip_relief_length_mm", 0.0)):
+                             ("tip_relief_length_mm", 0.0), ("tip_relief_design_torque_nm", 0.0)):
             if out["mesh"][key] == default:  # added later: written only when set (recipe digests keep their values)
                 out["mesh"].pop(key)
         return out

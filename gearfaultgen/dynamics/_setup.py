@@ -186,7 +186,7 @@ def _pair_tables(config, stiffness):
     separation: the fault's pit plus the tip relief at the pair's roll position
     (:func:`.excitation.tip_relief_separation`)."""
     from ..mesh.pairs import build_pair_tables
-    from .excitation import relief_length_pitches, tip_relief_separation
+    from .excitation import relief_length_pitches, tip_relief_depth, tip_relief_separation
 
     if stiffness.samples_per_cycle < 8 or not all(math.isfinite(e) for e in stiffness.contact_ratio):
         raise ConfigError("`mesh.contact_model` = \"tooth_pairs\" needs gear-geometry mesh stiffness tables (the "
@@ -194,7 +194,7 @@ def _pair_tables(config, stiffness):
                           "`mesh.contact_model = \"lumped\"`")
     pairs = build_pair_tables(config, stiffness)
     gap = pairs.pit.copy()
-    c_a = config.mesh.tip_relief_m
+    c_a = tip_relief_depth(config)
     if c_a > 0:
         n_pl = config.planets
         for p in range(stiffness.n_pairs):

@@ -91,7 +91,7 @@ import numpy as np
 from .._validation import ConfigError
 
 __all__ = ["DEFAULT_SEED", "TransmissionError", "build_transmission_error", "iso1328_round",
-           "iso1328_tolerances", "relief_length_pitches", "tip_relief_separation"]
+           "iso1328_tolerances", "relief_length_pitches", "tip_relief_depth", "tip_relief_separation"]
 
 #: Seed of the generator used for the random TE phases when no generator is passed.
 DEFAULT_SEED = 1328
@@ -214,6 +214,21 @@ def _relief_table(config, stiffness, pair_index: int, pair: str, c_a: float) -> 
     return num / np.where(den > 0, den, 1.0)
 
 
+def tip_relief_depth(config) -> float:
+    """The tip relief depth C_a (m) of ``config``: ``mesh.tip_relief_um``, or, with
+    ``mesh.tip_relief_design_torque_nm``, the relief designed for that carrier torque
+    (:func:`gearfaultgen.mesh.pairs.design_tip_relief` at its sun-planet mesh force, equal load sharing)."""
+    ms = config.mesh
+    if ms.tip_relief_design_torque_n_m <= 0 or config.geometry is None:
+        return ms.tip_relief_m
+    from ..mesh.pairs import design_tip_relief
+
+    g = config.geometry
+    t_sun = ms.tip_relief_design_torque_n_m / (1.0 + g.teeth_ring / g.teeth_sun)  # ring fixed, carrier output
+    force = t_sun / (config.planets * g.base_radius("sun"))
+    return design_tip_relief(g, config.material, "sun_planet", force, model=ms.stiffness_model)
+
+
 def relief_length_pitches(config, pair: str, contact_ratio: float) -> float:
     """Roll length of the tip relief in base pitches: ``mesh.tip_relief_length_mm`` over the pair's base pitch, or
     the long relief ``eps - 1``; a ConfigError beyond the path of contact (``eps`` base pitches)."""
@@ -270,6 +285,9 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
             2 * np.pi * phase_p + ms.transmission_error_phase_rad)
     info: dict = {"accuracy_grade": int(ms.accuracy_grade), "manufacturing_errors": bool(ms.manufacturing_errors),
                   "tip_relief_m": float(ms.tip_relief_m), "default_generator": default}
+    c_a = tip_relief_depth(config)
+    if ms.tip_relief_design_torque_n_m > 0:
+        info.update(tip_relief_m=float(c_a), tip_relief_design_torque_nm=float(ms.tip_relief_design_torque_n_m))
     g = config.geometry
     if ms.manufacturing_errors and g is not None:
         m_mm = g.module_m * 1e3
@@ -306,14 +324,14 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
                     eccentricity_m={"sun": e_s, "planet": e_p, "ring": e_r})
     relief = np.zeros(0)
     if ms.contact_model == "tooth_pairs":  # relief and pit are each pair's own separation (_setup._pair_tables)
-        if ms.tip_relief_m > 0 and g is None:
-            raise ConfigError(f"`mesh.tip_relief_um` = {ms.tip_relief_m * 1e6:g} needs a [gearbox] geometry")
+        if c_a > 0 and g is None:
+            raise ConfigError(f"`mesh.tip_relief_um` = {c_a * 1e6:g} needs a [gearbox] geometry")
         info["contact_model"] = "tooth_pairs"
-    elif ms.tip_relief_m > 0:
+    elif c_a > 0:
         if g is None:
-            raise ConfigError(f"`mesh.tip_relief_um` = {ms.tip_relief_m * 1e6:g} needs a [gearbox] geometry")
-        cycle = {0: _relief_table(config, stiffness, 0, "sun_planet", ms.tip_relief_m),
-                 1: _relief_table(config, stiffness, 1, "ring_planet", ms.tip_relief_m)}
+            raise ConfigError(f"`mesh.tip_relief_um` = {c_a * 1e6:g} needs a [gearbox] geometry")
+        cycle = {0: _relief_table(config, stiffness, 0, "sun_planet", c_a),
+                 1: _relief_table(config, stiffness, 1, "ring_planet", c_a)}
         relief = np.concatenate([np.tile(cycle[0 if p < n_pl else 1], int(stiffness.period_cycles[p]))
                                  for p in range(n_p)])
         if relief.size != stiffness.values.size:  # pragma: no cover - same layout by construction

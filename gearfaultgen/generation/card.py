@@ -255,6 +255,9 @@ def _signal_lines(recipe: Recipe) -> list[str]:
         grade = _or_drawn(recipe, "accuracy_grade", str(m.get("accuracy_grade", "?")))
         backlash = _or_drawn(recipe, "backlash_um", f"{_fmt(m.get('backlash_um', 0.0))} um")
         relief = _or_drawn(recipe, "tip_relief_um", f"{_fmt(m.get('tip_relief_um', 0.0))} um")
+        if m.get("tip_relief_design_torque_nm", 0.0) or _drawn(recipe, "tip_relief_design_torque_nm"):
+            torque = _or_drawn(recipe, "tip_relief_design_torque_nm", f"{_fmt(m.get('tip_relief_design_torque_nm'))} N m")
+            relief = f"designed for a carrier torque of {torque} (mesh.pairs.design_tip_relief)"
         parts = "profile slope per tooth" if pairs else "profile mesh harmonics"
         lines.append(f"- Gear excitation: manufacturing transmission error of ISO 1328-1 class {grade} ({parts}, "
                      f"sun/planet/ring runout; phases drawn per run), backlash {backlash} (half-width), "

@@ -121,6 +121,7 @@ PARAMETERS: dict[str, str] = {
     "pitch_deviation_fraction": "mesh.pitch_deviation_fraction",
     "planet_position_error_um": "mesh.planet_position_error_um",
     "tip_relief_length_mm": "mesh.tip_relief_length_mm",
+    "tip_relief_design_torque_nm": "mesh.tip_relief_design_torque_nm",
     # the rig's broadband background (other machinery, the drive motor) at the sensor, physical noise model
     "background_floor_m_s2_per_rthz": "sensor.background.floor_m_s2_per_rthz",
     "background_floor_exponent": "sensor.background.floor_exponent",

@@ -387,3 +387,22 @@ def test_newmark_tooth_pairs_converge_to_solve_ivp_while_rattling():
     assert max(fine["contact"]["loss_fraction"]) > 0.1   # the case does rattle
     assert fine["max_err"] < 0.5 * coarse["max_err"], (fine, coarse)
     assert fine["max_err"] < 0.05 * fine["max_fluct"], fine
+
+
+def test_relief_designed_for_a_torque():
+    """`tip_relief_design_torque_nm` = T gives the relief designed for T's sun-planet mesh force, W = T_sun /
+    (N r_b,sun) with T_sun = T / (1 + Z_r / Z_s) (fixed ring, torque balance)."""
+    from gearfaultgen.dynamics._setup import prepare
+    from gearfaultgen.dynamics.excitation import tip_relief_depth
+
+    cfg = load_config("paper-4p").with_overrides({"mesh.contact_model": "tooth_pairs",
+                                                  "mesh.tip_relief_design_torque_nm": 800.0})
+    g = cfg.geometry
+    w = 800.0 / (1 + g.teeth_ring / g.teeth_sun) / (cfg.planets * g.base_radius("sun"))
+    c_a = design_tip_relief(g, cfg.material, PAIR, w)
+    assert tip_relief_depth(cfg) == pytest.approx(c_a, rel=1e-12)
+    prep = prepare(cfg)
+    assert prep.excitation.info["tip_relief_m"] == pytest.approx(c_a)
+    assert prep.pair_gap[prep.pairs.in_contact()].max() == pytest.approx(c_a, rel=1e-9)  # the full depth at the tips
+    with pytest.raises(ConfigError, match="both set the tip relief"):
+        cfg.with_overrides({"mesh.tip_relief_um": 5.0})
