@@ -365,6 +365,9 @@ class MeshSettings:
     manufacturing_errors: bool = _f(True, "manufacturing_errors",
                                     doc="add the grade's transmission error (profile harmonics and runout)")
     tip_relief_m: float = _f(0.0, "tip_relief_um", "m", 1e-6, doc="linear tip relief depth C_a of every tooth")
+    tip_relief_shape: str = _f("linear", "tip_relief_shape",
+                               doc="'linear' or 'parabolic' (depth growing with the square of the roll from where "
+                                   "the relief starts)")
     tip_relief_design_torque_n_m: float = _f(0.0, "tip_relief_design_torque_nm", "N m",
                                              doc="design the tip relief for this carrier (output) torque: C_a = the "
                                                  "single-pair deflection at its sun-planet mesh force (0 = use "
@@ -392,6 +395,7 @@ class MeshSettings:
         check_range(*_user(self, "tolerance_fraction"), 0.0, 1.0)
         check_nonnegative(*_user(self, "tip_relief_length_m"))
         check_nonnegative(*_user(self, "tip_relief_design_torque_n_m"))
+        check_choice(*_user(self, "tip_relief_shape"), ("linear", "parabolic"))
         if self.tip_relief_design_torque_n_m > 0 and self.tip_relief_m > 0:
             raise ConfigError(f"`mesh.tip_relief_um` = {self.tip_relief_m * 1e6:g} and `mesh.tip_relief_design_torque_nm` "
                               f"= {self.tip_relief_design_torque_n_m:g} both set the tip relief; give one (the other 0)")
@@ -721,7 +725,8 @@ class GearboxConfig:
             out["operating"].pop("initial_carrier_angle_deg")
         for key, default in (("contact_model", "lumped"), ("pitch_deviation_fraction", 0.0),
                              ("planet_position_error_um", 0.0), ("tolerance_fraction", 1.0),
-                             ("tip_relief_length_mm", 0.0), ("tip_relief_design_torque_nm", 0.0)):
+                             ("tip_relief_length_mm", 0.0), ("tip_relief_design_torque_nm", 0.0),
+                             ("tip_relief_shape", "linear")):
             if out["mesh"][key] == default:  # added later: written only when set (recipe digests keep their values)
                 out["mesh"].pop(key)
         return out

@@ -201,7 +201,8 @@ def _pair_tables(config, stiffness):
             sl = slice(int(stiffness.offsets[p]), int(stiffness.offsets[p + 1]))
             pair = "sun_planet" if p < n_pl else "ring_planet"
             eps = pairs.contact_ratio[0 if p < n_pl else 1]
-            gap[:, sl] += tip_relief_separation(pairs.roll[:, sl], eps, c_a, relief_length_pitches(config, pair, eps))
+            gap[:, sl] += tip_relief_separation(pairs.roll[:, sl], eps, c_a, relief_length_pitches(config, pair, eps),
+                                                config.mesh.tip_relief_shape)
     gap.setflags(write=False)
     return pairs, gap
 

@@ -207,7 +207,10 @@ def _relief_table(config, stiffness, pair_index: int, pair: str, c_a: float) -> 
     s = np.arange(n_cyc * s_per) / s_per
     k1 = np.where(s < eps - 1e-12, model.single_pair(pair, s), 0.0)
     length = relief_length_pitches(config, pair, eps)
-    d = c_a * (np.maximum(0.0, 1.0 - s / length) + np.maximum(0.0, 1.0 - (eps - s) / length))
+    if config.mesh.tip_relief_shape == "linear":  # written out as before: the lumped tables keep their bits
+        d = c_a * (np.maximum(0.0, 1.0 - s / length) + np.maximum(0.0, 1.0 - (eps - s) / length))
+    else:
+        d = tip_relief_separation(s, eps, c_a, length, config.mesh.tip_relief_shape)
     d = np.where(s < eps - 1e-12, d, 0.0)
     num = (k1 * d).reshape(n_cyc, s_per).sum(axis=0)
     den = k1.reshape(n_cyc, s_per).sum(axis=0)
@@ -246,16 +249,21 @@ def relief_length_pitches(config, pair: str, contact_ratio: float) -> float:
     return length / p_b
 
 
-def tip_relief_separation(roll, contact_ratio: float, c_a: float, length: float | None = None) -> np.ndarray:
-    """Separation (m) that a linear long tip relief of depth ``c_a`` on both gears gives a tooth pair at roll
-    positions ``roll`` (base pitches from its entry into contact; negative: no pair, 0 returned):
-    ``d(s) = C_a (max(0, 1 - s/L) + max(0, 1 - (eps - s)/L))`` with ``L = eps - 1`` (the module docstring) or
-    ``length`` base pitches; beyond ``eps`` its linear continuation (the kernel interpolates up to the tip with it)."""
+def tip_relief_separation(roll, contact_ratio: float, c_a: float, length: float | None = None,
+                          shape: str = "linear") -> np.ndarray:
+    """Separation (m) that a tip relief of depth ``c_a`` on both gears gives a tooth pair at roll positions ``roll``
+    (base pitches from its entry into contact; negative: no pair, 0 returned): ``d(s) = C_a (r(1 - s/L) + r(1 -
+    (eps - s)/L))`` with ``L = eps - 1`` (the module docstring) or ``length`` base pitches and ``r(u) = max(0, u)``
+    (``shape = "linear"``) or ``max(0, u)^2`` (``"parabolic"``: no slope change where the relief starts, as ground
+    reliefs with a blended start); beyond ``eps`` its continuation (the kernel interpolates up to the tip with it)."""
     roll = np.asarray(roll, dtype=float)
     eps = float(contact_ratio)
     length = max(eps - 1.0, 1e-6) if length is None else float(length)
-    d = c_a * (np.maximum(0.0, 1.0 - roll / length) + np.maximum(0.0, 1.0 - (eps - roll) / length))
-    return np.where(roll >= 0.0, d, 0.0)
+    u_driven = np.maximum(0.0, 1.0 - roll / length)
+    u_driver = np.maximum(0.0, 1.0 - (eps - roll) / length)
+    if shape == "parabolic":
+        u_driven, u_driver = u_driven ** 2, u_driver ** 2
+    return np.where(roll >= 0.0, c_a * (u_driven + u_driver), 0.0)
 
 
 def build_transmission_error(config, model, stiffness, rng: np.random.Generator | None = None) -> TransmissionError:

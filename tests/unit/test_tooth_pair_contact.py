@@ -406,3 +406,18 @@ def test_relief_designed_for_a_torque():
     assert prep.pair_gap[prep.pairs.in_contact()].max() == pytest.approx(c_a, rel=1e-9)  # the full depth at the tips
     with pytest.raises(ConfigError, match="both set the tip relief"):
         cfg.with_overrides({"mesh.tip_relief_um": 5.0})
+
+
+def test_parabolic_relief_starts_without_a_kink():
+    """A parabolic relief: C_a at each tip, 0 from where it starts, and no slope change there (the linear one
+    changes slope by C_a / L)."""
+    eps, c_a, length = 1.665, 5e-6, 0.665
+    h = 1e-6
+    for shape, kink in (("parabolic", 0.0), ("linear", c_a / length)):
+        d = lambda s, shape=shape: tip_relief_separation(np.array([s]), eps, c_a, length, shape)[0]  # noqa: E731
+        assert d(0.0) == pytest.approx(c_a) and d(eps - 1e-12) == pytest.approx(c_a)
+        slope_in = (d(length) - d(length - h)) / h
+        slope_out = (d(length + h) - d(length)) / h
+        assert abs(slope_out - slope_in) == pytest.approx(kink, abs=1e-3 * c_a / length)
+    with pytest.raises(ConfigError, match="tip_relief_shape"):
+        load_config("paper-4p").with_overrides({"mesh.tip_relief_shape": "circular"})
