@@ -369,9 +369,9 @@ class MeshSettings:
                                doc="'linear' or 'parabolic' (depth growing with the square of the roll from where "
                                    "the relief starts)")
     tip_relief_design_torque_n_m: float = _f(0.0, "tip_relief_design_torque_nm", "N m",
-                                             doc="design the tip relief for this carrier (output) torque: C_a = the "
-                                                 "single-pair deflection at its sun-planet mesh force (0 = use "
-                                                 "tip_relief_um)")
+                                             doc="design the tip relief for this carrier (output) torque: C_a of "
+                                                 "each mesh = its single-pair deflection at that torque's mesh force "
+                                                 "(0 = use tip_relief_um)")
     tip_relief_length_m: float = _f(0.0, "tip_relief_length_mm", "m", 1e-3,
                                     doc="roll length of the tip relief along the path of contact; 0 = long relief "
                                         "(from the tip to the start of single-tooth contact)")

@@ -194,15 +194,15 @@ def _pair_tables(config, stiffness):
                           "`mesh.contact_model = \"lumped\"`")
     pairs = build_pair_tables(config, stiffness)
     gap = pairs.pit.copy()
-    c_a = tip_relief_depth(config)
-    if c_a > 0:
+    depth = {pair: tip_relief_depth(config, pair) for pair in ("sun_planet", "ring_planet")}
+    if max(depth.values()) > 0:
         n_pl = config.planets
         for p in range(stiffness.n_pairs):
             sl = slice(int(stiffness.offsets[p]), int(stiffness.offsets[p + 1]))
             pair = "sun_planet" if p < n_pl else "ring_planet"
             eps = pairs.contact_ratio[0 if p < n_pl else 1]
-            gap[:, sl] += tip_relief_separation(pairs.roll[:, sl], eps, c_a, relief_length_pitches(config, pair, eps),
-                                                config.mesh.tip_relief_shape)
+            gap[:, sl] += tip_relief_separation(pairs.roll[:, sl], eps, depth[pair],
+                                                relief_length_pitches(config, pair, eps), config.mesh.tip_relief_shape)
     gap.setflags(write=False)
     return pairs, gap
 

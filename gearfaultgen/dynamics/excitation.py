@@ -217,10 +217,11 @@ def _relief_table(config, stiffness, pair_index: int, pair: str, c_a: float) -> 
     return num / np.where(den > 0, den, 1.0)
 
 
-def tip_relief_depth(config) -> float:
-    """The tip relief depth C_a (m) of ``config``: ``mesh.tip_relief_um``, or, with
+def tip_relief_depth(config, pair: str = "sun_planet") -> float:
+    """The tip relief depth C_a (m) on ``pair``'s teeth: ``mesh.tip_relief_um``, or, with
     ``mesh.tip_relief_design_torque_nm``, the relief designed for that carrier torque
-    (:func:`gearfaultgen.mesh.pairs.design_tip_relief` at its sun-planet mesh force, equal load sharing)."""
+    (:func:`gearfaultgen.mesh.pairs.design_tip_relief` at its mesh force, equal load sharing: the same force on
+    the sun-planet and the ring-planet mesh of a planet, each with its own single-pair stiffness)."""
     ms = config.mesh
     if ms.tip_relief_design_torque_n_m <= 0 or config.geometry is None:
         return ms.tip_relief_m
@@ -229,7 +230,7 @@ def tip_relief_depth(config) -> float:
     g = config.geometry
     t_sun = ms.tip_relief_design_torque_n_m / (1.0 + g.teeth_ring / g.teeth_sun)  # ring fixed, carrier output
     force = t_sun / (config.planets * g.base_radius("sun"))
-    return design_tip_relief(g, config.material, "sun_planet", force, model=ms.stiffness_model)
+    return design_tip_relief(g, config.material, pair, force, model=ms.stiffness_model)
 
 
 def relief_length_pitches(config, pair: str, contact_ratio: float) -> float:
@@ -294,8 +295,10 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
     info: dict = {"accuracy_grade": int(ms.accuracy_grade), "manufacturing_errors": bool(ms.manufacturing_errors),
                   "tip_relief_m": float(ms.tip_relief_m), "default_generator": default}
     c_a = tip_relief_depth(config)
+    c_a_ring = tip_relief_depth(config, "ring_planet")
     if ms.tip_relief_design_torque_n_m > 0:
-        info.update(tip_relief_m=float(c_a), tip_relief_design_torque_nm=float(ms.tip_relief_design_torque_n_m))
+        info.update(tip_relief_m=float(c_a), tip_relief_ring_planet_m=float(c_a_ring),
+                    tip_relief_design_torque_nm=float(ms.tip_relief_design_torque_n_m))
     g = config.geometry
     if ms.manufacturing_errors and g is not None:
         m_mm = g.module_m * 1e3
@@ -339,7 +342,7 @@ def build_transmission_error(config, model, stiffness, rng: np.random.Generator 
         if g is None:
             raise ConfigError(f"`mesh.tip_relief_um` = {c_a * 1e6:g} needs a [gearbox] geometry")
         cycle = {0: _relief_table(config, stiffness, 0, "sun_planet", c_a),
-                 1: _relief_table(config, stiffness, 1, "ring_planet", c_a)}
+                 1: _relief_table(config, stiffness, 1, "ring_planet", c_a_ring)}
         relief = np.concatenate([np.tile(cycle[0 if p < n_pl else 1], int(stiffness.period_cycles[p]))
                                  for p in range(n_p)])
         if relief.size != stiffness.values.size:  # pragma: no cover - same layout by construction

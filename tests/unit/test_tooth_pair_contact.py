@@ -401,9 +401,14 @@ def test_relief_designed_for_a_torque():
     w = 800.0 / (1 + g.teeth_ring / g.teeth_sun) / (cfg.planets * g.base_radius("sun"))
     c_a = design_tip_relief(g, cfg.material, PAIR, w)
     assert tip_relief_depth(cfg) == pytest.approx(c_a, rel=1e-12)
+    c_ring = design_tip_relief(g, cfg.material, "ring_planet", w)   # the same force, the ring mesh's own stiffness
+    assert tip_relief_depth(cfg, "ring_planet") == pytest.approx(c_ring, rel=1e-12) and c_ring != pytest.approx(c_a)
     prep = prepare(cfg)
     assert prep.excitation.info["tip_relief_m"] == pytest.approx(c_a)
-    assert prep.pair_gap[prep.pairs.in_contact()].max() == pytest.approx(c_a, rel=1e-9)  # the full depth at the tips
+    half = prep.stiffness.offsets[cfg.planets]  # sun-planet tables first
+    inside = prep.pairs.in_contact()
+    assert prep.pair_gap[:, :half][inside[:, :half]].max() == pytest.approx(c_a, rel=1e-9)  # full depth at the tips
+    assert prep.pair_gap[:, half:][inside[:, half:]].max() == pytest.approx(c_ring, rel=1e-9)
     with pytest.raises(ConfigError, match="both set the tip relief"):
         cfg.with_overrides({"mesh.tip_relief_um": 5.0})
 
