@@ -202,5 +202,6 @@ def describe(result: SimulationResult) -> str:
     s = result.sensor
     return json.dumps({"n_sensors": int(s.acceleration.shape[0]), "n_samples": int(s.acceleration.shape[1]),
                        "fs_hz": float(s.fs_hz), "warmup_s": float(getattr(result.dynamics, "warmup_s", 0.0)),
-                       "rms_m_s2": [float(v) for v in np.sqrt(np.mean(s.acceleration ** 2, axis=1))]},
+                       "rms_m_s2": [float(v) for v in np.sqrt(np.mean(s.acceleration ** 2, axis=1))],
+                       **(result.dynamics.contact_summary() if hasattr(result.dynamics, "contact_summary") else {})},
                       default=_json_default)

@@ -174,6 +174,18 @@ class DynamicsResult:
             out[f"{name}_per_planet"] = share.tolist()
         return out
 
+    def contact_summary(self) -> dict[str, float]:
+        """Per-run contact results of a tooth-pair contact run (empty for the lumped mesh), as the manifest and the
+        CLI report them: ``contact_loss_fraction`` (the largest share of solver steps a mesh spent without a pair in
+        contact), ``min_pair_force_n`` (the least force of any pair in contact, N; never negative) and
+        ``load_sharing_factor`` (K_gamma of the ring-planet meshes, :meth:`load_sharing`)."""
+        if self.contact is None:
+            return {}
+        forces = [v for v in self.contact["min_pair_force_n"] if v is not None]
+        return {"contact_loss_fraction": float(max(self.contact["loss_fraction"])),
+                "min_pair_force_n": float(min(forces)) if forces else float("nan"),
+                "load_sharing_factor": float(self.load_sharing()["ring_planet"])}
+
     _ARRAYS = ("time_s", "displacement", "velocity", "acceleration", "mesh_force_n", "dte_m", "bearing_force_n",
                "sun_angle_rad", "carrier_angle_rad", "mesh_cycles", "planet_angles_rad", "pressure_angles_rad",
                "carrier_speed_rad_s", "support_force_n")

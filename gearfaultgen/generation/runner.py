@@ -78,23 +78,9 @@ def simulate_run(spec: RunSpec, config) -> RunOutput:
     result = simulation.simulate(config, seed=spec.seed, store_states=False)  # the sensor needs no DOF states
     s = result.sensor
     info = {"snr_db": float(s.snr_db), "clipped_fraction": float(s.clipped_fraction), "noise_model": str(s.noise_model)}
-    info.update(contact_columns(result.dynamics))
+    info.update(result.dynamics.contact_summary())  # tooth-pair contact runs only
     return RunOutput(signals=np.asarray(s.acceleration), tachometer=np.vstack([s.sun_angle_rad, s.carrier_angle_rad]),
                      fs_hz=float(s.fs_hz), clean=np.asarray(s.clean), info=info)
-
-
-def contact_columns(dynamics) -> dict[str, float]:
-    """Per-run contact results for the manifest of a tooth-pair contact run (none for the lumped mesh):
-    ``contact_loss_fraction`` (the largest share of solver steps a mesh spent without a pair in contact),
-    ``min_pair_force_n`` (the least force of any pair in contact, N; never negative) and ``load_sharing_factor``
-    (K_gamma of the ring-planet meshes)."""
-    contact = getattr(dynamics, "contact", None)
-    if contact is None:
-        return {}
-    forces = [v for v in contact["min_pair_force_n"] if v is not None]
-    return {"contact_loss_fraction": float(max(contact["loss_fraction"])),
-            "min_pair_force_n": float(min(forces)) if forces else float("nan"),
-            "load_sharing_factor": float(dynamics.load_sharing()["ring_planet"])}
 
 
 @dataclass(frozen=True)

@@ -426,3 +426,19 @@ def test_parabolic_relief_starts_without_a_kink():
         assert abs(slope_out - slope_in) == pytest.approx(kink, abs=1e-3 * c_a / length)
     with pytest.raises(ConfigError, match="tip_relief_shape"):
         load_config("paper-4p").with_overrides({"mesh.tip_relief_shape": "circular"})
+
+
+def test_simulate_reports_contact_and_load_sharing(tmp_path, capsys):
+    from gearfaultgen.cli import main
+
+    code = main(["simulate", "paper-4p", "--out", str(tmp_path / "r.h5"), "--duration", "0.05", "--load-nm", "1500",
+                 "--set", "mesh.contact_model=tooth_pairs", "--set", "mesh.tip_relief_design_torque_nm=1500",
+                 "--set", "sensor.sensitivity_mv_per_g=5"])
+    assert code == 0
+    out = capsys.readouterr().out
+    line = [x for x in out.splitlines() if x.startswith("wrote ") and "rms_m_s2" in x][0]
+    import json
+
+    summary = json.loads(line.split(": ", 1)[1])
+    assert summary["min_pair_force_n"] >= 0.0 and summary["load_sharing_factor"] >= 1.0
+    assert 0.0 <= summary["contact_loss_fraction"] <= 1.0
