@@ -24,6 +24,7 @@ __all__ = ["main", "COMMANDS"]
 COMMANDS: dict[str, tuple[str, str]] = {
     "frequencies": ("gearfaultgen.cli.frequencies", "characteristic frequencies of a gearbox"),
     "stiffness": ("gearfaultgen.cli.stiffness", "time-varying mesh stiffness of a gear pair"),
+    "loaded-te": ("gearfaultgen.cli.loaded_te", "loaded transmission error with tip relief (the Harris map)"),
     "modes": ("gearfaultgen.cli.modes", "natural frequencies and mode types"),
     "simulate": ("gearfaultgen.cli.simulate", "simulate one run and write RUN.h5"),
     "housing-frf": ("gearfaultgen.cli.housing_frf", "housing transfer path from a finite-element model"),

@@ -89,6 +89,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validation import ConfigError
+from ..mesh.relief import relief_length_pitches, tip_relief_depth, tip_relief_separation  # noqa: F401 - re-exported
 
 __all__ = ["DEFAULT_SEED", "TransmissionError", "build_transmission_error", "iso1328_round",
            "iso1328_tolerances", "relief_length_pitches", "tip_relief_depth", "tip_relief_separation"]
@@ -215,56 +216,6 @@ def _relief_table(config, stiffness, pair_index: int, pair: str, c_a: float) -> 
     num = (k1 * d).reshape(n_cyc, s_per).sum(axis=0)
     den = k1.reshape(n_cyc, s_per).sum(axis=0)
     return num / np.where(den > 0, den, 1.0)
-
-
-def tip_relief_depth(config, pair: str = "sun_planet") -> float:
-    """The tip relief depth C_a (m) on ``pair``'s teeth: ``mesh.tip_relief_um``, or, with
-    ``mesh.tip_relief_design_torque_nm``, the relief designed for that carrier torque
-    (:func:`gearfaultgen.mesh.pairs.design_tip_relief` at its mesh force, equal load sharing: the same force on
-    the sun-planet and the ring-planet mesh of a planet, each with its own single-pair stiffness)."""
-    ms = config.mesh
-    if ms.tip_relief_design_torque_n_m <= 0 or config.geometry is None:
-        return ms.tip_relief_m
-    from ..mesh.pairs import design_tip_relief
-
-    g = config.geometry
-    t_sun = ms.tip_relief_design_torque_n_m / (1.0 + g.teeth_ring / g.teeth_sun)  # ring fixed, carrier output
-    force = t_sun / (config.planets * g.base_radius("sun"))
-    return design_tip_relief(g, config.material, pair, force, model=ms.stiffness_model)
-
-
-def relief_length_pitches(config, pair: str, contact_ratio: float) -> float:
-    """Roll length of the tip relief in base pitches: ``mesh.tip_relief_length_mm`` over the pair's base pitch, or
-    the long relief ``eps - 1``; a ConfigError beyond the path of contact (``eps`` base pitches)."""
-    eps = float(contact_ratio)
-    length = config.mesh.tip_relief_length_m
-    if length <= 0.0:
-        return max(eps - 1.0, 1e-6)
-    from ..mesh.potential_energy import pair_geometry
-
-    p_b = pair_geometry(config.geometry, pair).base_pitch
-    if length / p_b > eps:
-        raise ConfigError(f"`mesh.tip_relief_length_mm` = {length * 1e3:g} is longer than the {pair.replace('_', '-')} "
-                          f"path of contact ({eps * p_b * 1e3:.3g} mm, eps = {eps:.3f} base pitches of "
-                          f"{p_b * 1e3:.3g} mm); allowed: 0 (long relief) to {eps * p_b * 1e3:.3g} mm")
-    return length / p_b
-
-
-def tip_relief_separation(roll, contact_ratio: float, c_a: float, length: float | None = None,
-                          shape: str = "linear") -> np.ndarray:
-    """Separation (m) that a tip relief of depth ``c_a`` on both gears gives a tooth pair at roll positions ``roll``
-    (base pitches from its entry into contact; negative: no pair, 0 returned): ``d(s) = C_a (r(1 - s/L) + r(1 -
-    (eps - s)/L))`` with ``L = eps - 1`` (the module docstring) or ``length`` base pitches and ``r(u) = max(0, u)``
-    (``shape = "linear"``) or ``max(0, u)^2`` (``"parabolic"``: no slope change where the relief starts, as ground
-    reliefs with a blended start); beyond ``eps`` its continuation (the kernel interpolates up to the tip with it)."""
-    roll = np.asarray(roll, dtype=float)
-    eps = float(contact_ratio)
-    length = max(eps - 1.0, 1e-6) if length is None else float(length)
-    u_driven = np.maximum(0.0, 1.0 - roll / length)
-    u_driver = np.maximum(0.0, 1.0 - (eps - roll) / length)
-    if shape == "parabolic":
-        u_driven, u_driver = u_driven ** 2, u_driver ** 2
-    return np.where(roll >= 0.0, c_a * (u_driven + u_driver), 0.0)
 
 
 def build_transmission_error(config, model, stiffness, rng: np.random.Generator | None = None) -> TransmissionError:

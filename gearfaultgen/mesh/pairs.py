@@ -26,6 +26,7 @@ import numpy as np
 from .builder import _crack_location, _single_pair_grid, fault_effect
 from .models import get_mesh_model
 from .phasing import mesh_phases
+from .relief import design_tip_relief  # noqa: F401 - part of this module's API (tip relief for tooth pairs)
 
 __all__ = ["PairTables", "build_pair_tables", "design_tip_relief", "tooth_layout"]
 
@@ -157,25 +158,6 @@ def _pairs_cached(geometry, material, angles, fault, model_name, s_per) -> PairT
     for arr in (out.values, out.roll, out.pit, out.roll_limit, out.tooth_offset, out.tooth_shift, out.tooth_count):
         arr.setflags(write=False)
     return out
-
-
-def design_tip_relief(geometry, material, pair: str, mesh_force_n: float, *, model: str = "potential_energy") -> float:
-    """Depth ``C_a`` (m) of the long linear tip relief designed for the mesh force ``mesh_force_n`` (N): the
-    deflection of one pair at mid-contact under that force, ``C_a = W / k_1(eps / 2)``.
-
-    With this depth the pair entering and the pair leaving take up the load exactly as the single pair in
-    between deflects, so the loaded transmission error's peak to peak is least at the design load and grows
-    below and above it (the Harris map: S. L. Harris, "Dynamic loads on the teeth of spur gears", Proc. IMechE
-    172 (1958) 87-112; D. R. Houser, "Gear noise sources and their prediction using mathematical models", SAE
-    AE-15, 1990).
-    """
-    from .._validation import check_choice, check_positive
-
-    check_choice("pair", pair, ("sun_planet", "ring_planet"))
-    check_positive("mesh_force_n", mesh_force_n)
-    m = get_mesh_model(model)(geometry, material)
-    eps = m.contact_ratio(pair)
-    return float(mesh_force_n / m.single_pair(pair, np.array([0.5 * eps]))[0])
 
 
 def tooth_layout(geometry, planets: int) -> dict[str, tuple[int, int]]:

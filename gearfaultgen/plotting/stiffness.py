@@ -5,7 +5,7 @@ import numpy as np
 
 from . import require_matplotlib, save_figure
 
-__all__ = ["plot_crack_family", "plot_mesh_set", "plot_pair_cycle"]
+__all__ = ["plot_crack_family", "plot_loaded_te", "plot_mesh_set", "plot_pair_cycle"]
 
 
 def plot_pair_cycle(pc, path, *, title: str = "") -> None:
@@ -75,6 +75,33 @@ def plot_mesh_set(ms, n_cycles: float, path, *, title: str = "", samples: int = 
         ax.legend(fontsize=7, loc="lower right", ncol=2)
     axes[-1, 0].set_xlabel("carrier revolutions" if carrier_cycles else "mesh cycles")
     fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=120)
+    plt.close(fig)
+
+
+def plot_loaded_te(out: dict, path, *, title: str = "") -> None:
+    """Loaded TE over a mesh cycle per torque and its peak to peak against the torque (the Harris map), from the
+    ``gearfaultgen loaded-te`` record ``out``; writes ``path``."""
+    plt = require_matplotlib()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.0, 3.8))
+    for t, te in zip(out["torque_nm"], out["loaded_te_m"]):
+        ax.plot(out["mesh_cycle"], np.asarray(te) * 1e6, label=f"{t:g} N m")
+    ax.set_xlabel("mesh cycle (from a pair's entry)")
+    ax.set_ylabel("loaded static TE (um)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    bx.plot(out["torque_nm"], np.asarray(out["peak_to_peak_m"]) * 1e6, "o-")
+    if out.get("design_torque_nm"):
+        bx.axvline(out["design_torque_nm"], color="0.6", ls="--", lw=0.8, label="design torque")
+        bx.legend(fontsize=8)
+    bx.set_xscale("log")
+    bx.minorticks_off()
+    bx.set_xticks(out["torque_nm"], [f"{t:g}" for t in out["torque_nm"]])
+    bx.set_xlabel("carrier torque (N m)")
+    bx.set_ylabel("peak-to-peak loaded TE (um)")
+    bx.grid(alpha=0.3, which="both")
+    fig.suptitle(title or "loaded transmission error", fontsize=10)
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
     plt.close(fig)

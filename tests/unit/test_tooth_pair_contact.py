@@ -442,3 +442,37 @@ def test_simulate_reports_contact_and_load_sharing(tmp_path, capsys):
     summary = json.loads(line.split(": ", 1)[1])
     assert summary["min_pair_force_n"] >= 0.0 and summary["load_sharing_factor"] >= 1.0
     assert 0.0 <= summary["contact_loss_fraction"] <= 1.0
+
+
+def test_loaded_te_closed_form_against_root_finding_and_the_kernel(paper):
+    """mesh.relief.loaded_transmission_error (the active set of the piecewise-linear equilibrium, exact) against
+    Brent's method on the same equilibrium and against the kernel driven quasi-statically."""
+    from gearfaultgen.mesh.relief import harris_map, loaded_transmission_error
+
+    cfg = paper[0]
+    c_a = design_tip_relief(cfg.geometry, cfg.material, PAIR, W_DESIGN)
+    c = cfg.with_overrides({"mesh.tip_relief_um": c_a * 1e6})
+    x, delta = loaded_transmission_error(c, PAIR, W_DESIGN)
+    for i in range(0, x.size, 16):
+        assert delta[i] == pytest.approx(_static_te(cfg, W_DESIGN, c_a, x[i]), rel=1e-9, abs=1e-15)
+    xk, dk, _, _ = _quasi_static_kernel(paper, W_DESIGN, c_a)
+    np.testing.assert_allclose(np.interp(np.mod(xk, 1.0), x, delta), dk, rtol=0.02)
+    pp = harris_map(c, PAIR, [0.5 * W_DESIGN, W_DESIGN, 2 * W_DESIGN])
+    assert pp[1] < 0.5 * pp[0] and pp[1] < 0.5 * pp[2]
+
+
+def test_loaded_te_command(tmp_path, capsys):
+    import json
+
+    from gearfaultgen.cli import main
+
+    png = tmp_path / "harris.png"
+    assert main(["loaded-te", "paper-4p", "--set", "mesh.tip_relief_design_torque_nm=500", "--json",
+                 "--plot", str(png)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["torque_nm"] == [125.0, 250.0, 500.0, 1000.0, 2000.0] and out["design_torque_nm"] == 500.0
+    pp = out["peak_to_peak_m"]
+    assert pp[2] == min(pp)                                   # least at the design torque
+    assert png.stat().st_size > 10_000
+    assert main(["loaded-te", "paper-4p", "--torque-nm", "-5"]) == 2
+    assert "`--torque-nm` must be > 0" in capsys.readouterr().err
