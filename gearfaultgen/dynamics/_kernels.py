@@ -422,6 +422,9 @@ def solve_dense(A, b, nc, npl, x, X, piv):
 
 #: The linear solve :func:`newmark_loop` calls (the compiled kernel is built with :func:`solve_arrow`).
 _linear_solve = solve_dense
+#: Whether :func:`newmark_loop` has the tooth-pair contact branches: the compiled lumped kernel is built with
+#: False (numba folds the constant, so the lumped mesh pays nothing for them), the tooth-pair one with True.
+PAIR_CONTACT = True
 
 
 def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
@@ -484,7 +487,7 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
     new_contact = np.empty(n_p, dtype=np.int64)
     # tooth-pair contact: M slots per mesh (none: the lumped mesh)
     n_slot = mesh.pair_k.shape[0]
-    pairs = n_slot > 0
+    pairs = PAIR_CONTACT and n_slot > 0
     pair_ck = mesh.pair_c_per_k
     pair_on = state.pair_on
     stats = state.contact_stats
@@ -726,9 +729,11 @@ _INLINED = ("_carrier_motion", "periodic_interval", "mesh_state", "pair_state")
 _numba_cache: dict = {}
 
 
-def _compile(retry: bool = True):
+def _compile(pair_contact: bool = True, retry: bool = True):
     """Build the numba kernel: the functions of :data:`_COMPILED` rebound to a namespace in which the names
-    are their ``numba.njit(cache=True)`` versions and ``_linear_solve`` is the compiled :func:`solve_arrow`.
+    are their ``numba.njit(cache=True)`` versions, ``_linear_solve`` is the compiled :func:`solve_arrow` and
+    :data:`PAIR_CONTACT` is ``pair_contact`` (the tooth-pair variant's functions carry a ``__pairs`` suffix in their
+    qualified names, so that numba's disk cache keeps the two variants apart).
 
     numba freezes globals at compile time and invalidates its disk cache only when this file changes, not
     when :mod:`.dofs` does; a cache whose DOF constants differ from the current ones is flushed and rebuilt.
@@ -736,23 +741,27 @@ def _compile(retry: bool = True):
     import numba
 
     namespace = dict(globals())
+    namespace["PAIR_CONTACT"] = bool(pair_contact)
     for name in (*_COMPILED, "_compiled_constants"):
         f = globals()[name]
         opts = dict(inline="always") if name in _INLINED else {}
-        namespace[name] = numba.njit(cache=True, **opts)(types.FunctionType(f.__code__, namespace, name,
-                                                                            f.__defaults__))
+        fn = types.FunctionType(f.__code__, namespace, name, f.__defaults__)
+        fn.__qualname__ = f"{name}__pairs" if pair_contact else name
+        namespace[name] = numba.njit(cache=True, **opts)(fn)
     namespace["_linear_solve"] = namespace["solve_arrow"]
     if retry and namespace["_compiled_constants"]() != _compiled_constants():
         for name in (*_COMPILED, "_compiled_constants"):
             namespace[name]._cache.flush()
-        return _compile(retry=False)
+        return _compile(pair_contact, retry=False)
     return namespace["newmark_loop"]
 
 
-def newmark_kernel(use_numba: bool):
-    """:func:`newmark_loop` compiled with numba (built on first use, cached on disk) or as plain Python."""
+def newmark_kernel(use_numba: bool, pair_contact: bool = True):
+    """:func:`newmark_loop` compiled with numba (built on first use, cached on disk; with the tooth-pair contact
+    branches or, ``pair_contact=False``, without them) or as plain Python (always with them)."""
     if not use_numba:
         return newmark_loop
-    if "kernel" not in _numba_cache:
-        _numba_cache["kernel"] = _compile()
-    return _numba_cache["kernel"]
+    key = "pairs" if pair_contact else "lumped"
+    if key not in _numba_cache:
+        _numba_cache[key] = _compile(pair_contact)
+    return _numba_cache[key]

@@ -331,7 +331,8 @@ def run_kernel(use_numba: bool, n_steps: int, rec_every: int, i0: int, inputs: _
                state: _kernels.State, records: _kernels.Records):
     """Call :func:`._kernels.newmark_loop`, compiled by numba or as plain Python (the one call of the step loop;
     ``scripts/bench_solver.py`` times it)."""
-    return _kernels.newmark_kernel(use_numba)(n_steps, rec_every, i0, inputs, state, records)
+    pairs = inputs.mesh.pair_k.shape[0] > 0
+    return _kernels.newmark_kernel(use_numba, pairs)(n_steps, rec_every, i0, inputs, state, records)
 
 
 def simulate_dynamics(config, *, stiffness=None, duration_s=None, record_rate_hz=None,
@@ -481,7 +482,7 @@ class _Integrator:
         self.inputs = kernel_inputs(config, prep, warmup=tl.warm, duration=span, runaway_m=runaway)
         n_p = 2 * config.planets
         pair_on = initial_pair_contact(config, prep) if prep.pairs is not None else np.zeros((0, 0), dtype=np.int64)
-        stats = np.zeros((n_p, 3))
+        stats = np.zeros((n_p if prep.pairs is not None else 0, 3))  # the lumped mesh keeps none (no cost)
         stats[:, 1] = np.inf
         self.state = _kernels.State(q=q, v=np.zeros(q.size), a=initial_acceleration(config, prep, q),
                                     contact=np.ones(n_p, dtype=np.int64), pair_on=pair_on, contact_stats=stats)
