@@ -167,6 +167,7 @@ class State(NamedTuple):
     a: np.ndarray           # (n,)
     contact: np.ndarray     # (P,) int64 mesh contact state: 1 drive side, -1 back side, 0 separated
     pair_on: np.ndarray = np.zeros((0, 0), dtype=np.int64)  # (P, M) tooth-pair contact: slot in contact (1) or not
+    pair_engagement: np.ndarray = np.zeros(0, dtype=np.int64)  # (P,) engagement index of slot 0 at the last step
     contact_stats: np.ndarray = np.zeros((0, 3))  # (P, 3) steps without drive-side contact, min pair force (N),
     #                                               steps in back-side contact; accumulated when it has P rows
 
@@ -496,6 +497,8 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
     gpm = np.zeros((n_p, max(n_slot, 1)))
     gdm = np.zeros((n_p, max(n_slot, 1)))
     new_on = np.zeros((n_p, max(n_slot, 1)), dtype=np.int64)
+    n_eng = mesh.pair_engaged
+    eng_prev = state.pair_engagement  # engagement index of slot 0 at the previous step, per mesh
     kb = np.empty((n_pl, 3))
     n_bad = 0
     r = 0
@@ -507,6 +510,12 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
         mesh_state(x, om, mpr, mesh, te_sc, kp, e, edot)
         if pairs:
             pair_state(x, om, mpr, mesh, kpm, gpm, gdm)
+            for p in range(n_p):  # at a cycle start each pair moves on by one slot: its contact flag with it;
+                eng = int(math.floor(x + mesh.k_phase[p]))  # the entering pair starts from its predecessor's flag
+                if eng != eng_prev[p]:
+                    for m in range(n_eng - 1, 0, -1):
+                        pair_on[p, m] = pair_on[p, m - 1]
+                eng_prev[p] = eng
         for k in range(n):
             w[k] = a1 * q[k] + a4 * v[k] + a5 * a[k]
         if om != om_prev:  # speed-dependent parts, rebuilt only when the speed changes
@@ -612,7 +621,7 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
                             on = 1 if fm > 0.0 else 0
                         new_on[p, m] = on
                         drive += on
-                        if on != pair_on[p, m]:
+                        if on != pair_on[p, m] and kpm[p, m] > 0.0:  # a pair out of the zone carries nothing
                             same = False
                     new_contact[p] = 1 if drive > 0 else (-1 if s < -bl else 0)
                 else:

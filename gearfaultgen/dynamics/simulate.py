@@ -484,8 +484,11 @@ class _Integrator:
         pair_on = initial_pair_contact(config, prep) if prep.pairs is not None else np.zeros((0, 0), dtype=np.int64)
         stats = np.zeros((n_p if prep.pairs is not None else 0, 3))  # the lumped mesh keeps none (no cost)
         stats[:, 1] = np.inf
+        x0 = prep.mesh_per_rad * float(config.operating.initial_carrier_angle_rad)
+        engagement = np.floor(x0 + np.asarray(prep.stiffness.phase_cycles, dtype=float)).astype(np.int64)
         self.state = _kernels.State(q=q, v=np.zeros(q.size), a=initial_acceleration(config, prep, q),
-                                    contact=np.ones(n_p, dtype=np.int64), pair_on=pair_on, contact_stats=stats)
+                                    contact=np.ones(n_p, dtype=np.int64), pair_on=pair_on, contact_stats=stats,
+                                    pair_engagement=engagement)
         self.use_numba = bool(config.solver.use_numba)
         self.dt, self.warm = tl.dt, tl.warm
         self.recording = False

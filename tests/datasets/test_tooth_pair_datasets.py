@@ -19,7 +19,8 @@ def _tiny(tmp_path, name, overrides, parameters=None):
     data.setdefault("overrides", {}).update(overrides)
     data.setdefault("parameters", {}).update(parameters or {})
     recipe = parse_recipe(data, root=ROOT / "datasets", name=name)
-    generate(recipe, tmp_path / name, jobs=1, progress=False)
+    # native numerics: this checks the manifest and card, not bits (and reuses this process's compiled kernel)
+    generate(recipe, tmp_path / name, jobs=1, progress=False, numerics="native")
     return pd.read_csv(tmp_path / name / "manifest.csv"), (tmp_path / name / "README.md").read_text()
 
 

@@ -89,7 +89,8 @@ def _quasi_static_kernel(paper, load, c_a, cycles=1.0, per_cycle=4000):
     q0 = load / k_mean
     state = _kernels.State(q=np.array([q0]), v=np.zeros(1), a=np.zeros(1), contact=np.ones(1, dtype=np.int64),
                            pair_on=np.ones((1, k_slots.shape[0]), dtype=np.int64),
-                           contact_stats=np.array([[0.0, np.inf, 0.0]]))
+                           contact_stats=np.array([[0.0, np.inf, 0.0]]),
+                           pair_engagement=np.array([int(math.floor(-warm / per_cycle))], dtype=np.int64))
     rec = _kernels.Records(q=np.empty((n_steps, 1)), v=np.empty((n_steps, 1)), a=np.empty((n_steps, 1)),
                            dte=np.empty((1, n_steps)),
                            force=np.empty((1, n_steps)), bearing=np.empty((0, 2, n_steps)),
@@ -382,8 +383,8 @@ def test_newmark_tooth_pairs_match_solve_ivp_in_full_contact():
 def test_newmark_tooth_pairs_converge_to_solve_ivp_while_rattling():
     """At the preset's 100 N m the runout unloads pairs and meshes (contact lost in 16-85 % of the steps): the
     impacts make the step error first order, and the kernel converges to the reference as the step shrinks."""
-    coarse = _against_solve_ivp(100.0, 0.7, 2.5, 0.002)
-    fine = _against_solve_ivp(100.0, 0.7, 1.0, 0.002)
+    coarse = _against_solve_ivp(100.0, 0.7, 2.5, 0.001)
+    fine = _against_solve_ivp(100.0, 0.7, 1.0, 0.001)
     assert max(fine["contact"]["loss_fraction"]) > 0.1   # the case does rattle
     assert fine["max_err"] < 0.5 * coarse["max_err"], (fine, coarse)
     assert fine["max_err"] < 0.05 * fine["max_fluct"], fine
@@ -433,7 +434,7 @@ def test_simulate_reports_contact_and_load_sharing(tmp_path, capsys):
 
     code = main(["simulate", "paper-4p", "--out", str(tmp_path / "r.h5"), "--duration", "0.05", "--load-nm", "1500",
                  "--set", "mesh.contact_model=tooth_pairs", "--set", "mesh.tip_relief_design_torque_nm=1500",
-                 "--set", "sensor.sensitivity_mv_per_g=5"])
+                 "--set", "sensor.sensitivity_mv_per_g=5", "--numerics", "native"])  # in this process: no compile
     assert code == 0
     out = capsys.readouterr().out
     line = [x for x in out.splitlines() if x.startswith("wrote ") and "rms_m_s2" in x][0]
