@@ -5,7 +5,7 @@ The lumped tables of :mod:`.builder` hold the *sum* of the pairs in contact. For
 single-pair stiffness out in *engagement slots* on the same grid, period and phase as the lumped tables
 (:class:`~.tables.MeshStiffnessSet`). At table position ``xi`` (mesh cycles) slot ``m < ceil(eps)`` holds the
 pair that entered contact ``m`` cycles earlier, at roll position ``s = frac(xi) + m`` base pitches from its entry
-(:attr:`PairTables.roll`; -1 where that pair has left contact, ``s >= eps``). A tooth fault changes the stiffness
+(:attr:`PairTables.roll`; the pair is in the contact zone while ``s < eps``). A tooth fault changes the stiffness
 of the faulted tooth's pair in the slots it passes through (the fault's :class:`~gearfaultgen.faults.ToothEffect`).
 
 A fault with a pit (a spall: an effect with ``pit_depth_m``) adds one slot: the strip of face width the pit
@@ -40,9 +40,10 @@ class PairTables:
     values : ndarray (M, L)
         Single-pair stiffness of slot ``m`` at each table sample, N/m (0: no pair).
     roll : ndarray (M, L)
-        Roll position of that pair from its entry into contact, base pitches (mesh cycles); -1: no pair. The pair
-        is in the contact zone while ``0 <= roll < eps``; at the first sample beyond ``eps`` the stiffness holds
-        the linear continuation of the pair's last values (the kernel cuts the pair off at ``roll = eps``).
+        Roll position of that pair from its entry into contact, base pitches (mesh cycles); -1 in a pit's strip
+        slot outside the faulted tooth's engagement. The pair is in the contact zone while ``0 <= roll < eps``; at
+        the first sample beyond ``eps`` the stiffness holds the linear continuation of the pair's last values (the
+        kernel cuts the pair off at ``roll = eps``).
     pit : ndarray (M, L)
         Separation a tooth fault's pit adds to the pair of that slot, m.
     contact_ratio : tuple of float
