@@ -516,6 +516,9 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
                     for m in range(n_eng - 1, 0, -1):
                         pair_on[p, m] = pair_on[p, m - 1]
                 eng_prev[p] = eng
+                for m in range(n_slot):  # a pair outside the contact zone is not in contact
+                    if kpm[p, m] == 0.0:
+                        pair_on[p, m] = 0
         for k in range(n):
             w[k] = a1 * q[k] + a4 * v[k] + a5 * a[k]
         if om != om_prev:  # speed-dependent parts, rebuilt only when the speed changes
@@ -621,7 +624,7 @@ def newmark_loop(n_steps, rec_every, i0, inputs, state, rec):
                             on = 1 if fm > 0.0 else 0
                         new_on[p, m] = on
                         drive += on
-                        if on != pair_on[p, m] and kpm[p, m] > 0.0:  # a pair out of the zone carries nothing
+                        if on != pair_on[p, m]:
                             same = False
                     new_contact[p] = 1 if drive > 0 else (-1 if s < -bl else 0)
                 else:
