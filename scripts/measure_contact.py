@@ -43,23 +43,18 @@ CONTRAST_CASES = ("lumped, preset", "tooth pairs, design relief, tolerance fract
                   "tooth pairs, 500 N m, design relief, ideal gears")
 
 
-def sun_planet_force(cfg) -> float:
-    g = cfg.geometry
-    t_sun = cfg.operating.load_torque_n_m / (1.0 + g.teeth_ring / g.teeth_sun)
-    return t_sun / (cfg.planets * g.base_radius("sun"))
-
-
 def clean_signal(overrides: dict, duration: float):
     """The clean sensor signal of a case (the run's other results too)."""
     from gearfaultgen import load_config, simulation
     from gearfaultgen.mesh.pairs import design_tip_relief
+    from gearfaultgen.mesh.relief import equal_share_mesh_force
 
     overrides = dict(overrides)
     relief = overrides.pop("relief", None)
     cfg = load_config("paper-4p").with_overrides({"operating.input_speed_rpm": 1100.0, "solver.duration_s": duration,
                                                   **overrides})
     if relief == "design":
-        c_a = design_tip_relief(cfg.geometry, cfg.material, "sun_planet", sun_planet_force(cfg))
+        c_a = design_tip_relief(cfg.geometry, cfg.material, "sun_planet", equal_share_mesh_force(cfg, cfg.operating.load_torque_n_m))
         cfg = cfg.with_overrides({"mesh.tip_relief_um": c_a * 1e6})
     run = simulation.simulate(cfg, seed=1, store_states=False)
     return np.asarray(run.sensor.clean, dtype=float).ravel(), run, cfg

@@ -27,12 +27,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--plot", metavar="FILE.png", default=None, help="write the TE curves and the Harris map")
 
 
-def mesh_force(cfg, torque_n_m: float) -> float:
-    """Equal-sharing mesh force (N) of a carrier torque (fixed ring)."""
-    g = cfg.geometry
-    return torque_n_m / (1.0 + g.teeth_ring / g.teeth_sun) / (cfg.planets * g.base_radius("sun"))
-
-
 def run(args) -> int:
     import math
 
@@ -40,7 +34,7 @@ def run(args) -> int:
 
     from .._validation import ConfigError
     from ..config import load_config
-    from ..mesh.relief import loaded_transmission_error, tip_relief_depth
+    from ..mesh.relief import equal_share_mesh_force, loaded_transmission_error, tip_relief_depth
 
     cfg = apply_overrides(load_config(args.config), parse_sets(args.set))
     if cfg.geometry is None:
@@ -52,12 +46,12 @@ def run(args) -> int:
             raise ConfigError(f"`--torque-nm` must be > 0, got {t!r}")
     curves = {}
     for t in torques:
-        x, delta = loaded_transmission_error(cfg, args.pair, mesh_force(cfg, t))
+        x, delta = loaded_transmission_error(cfg, args.pair, equal_share_mesh_force(cfg, t))
         curves[t] = delta
     out = {"pair": args.pair, "tip_relief_um": tip_relief_depth(cfg, args.pair) * 1e6,
            "tip_relief_shape": cfg.mesh.tip_relief_shape,
            "design_torque_nm": cfg.mesh.tip_relief_design_torque_n_m or None, "mesh_cycle": x,
-           "torque_nm": list(torques), "mesh_force_n": [mesh_force(cfg, t) for t in torques],
+           "torque_nm": list(torques), "mesh_force_n": [equal_share_mesh_force(cfg, t) for t in torques],
            "loaded_te_m": [curves[t] for t in torques],
            "peak_to_peak_m": [float(np.ptp(curves[t])) for t in torques]}
     if args.plot:

@@ -17,7 +17,7 @@ from .._validation import ConfigError, check_choice, check_positive
 from .models import get_mesh_model
 from .potential_energy import pair_geometry
 
-__all__ = ["design_tip_relief", "harris_map", "loaded_transmission_error", "relief_length_pitches",
+__all__ = ["design_tip_relief", "equal_share_mesh_force", "harris_map", "loaded_transmission_error", "relief_length_pitches",
            "tip_relief_depth", "tip_relief_separation"]
 
 
@@ -46,10 +46,16 @@ def tip_relief_depth(config, pair: str = "sun_planet") -> float:
     ms = config.mesh
     if ms.tip_relief_design_torque_n_m <= 0 or config.geometry is None:
         return ms.tip_relief_m
+    force = equal_share_mesh_force(config, ms.tip_relief_design_torque_n_m)
+    return design_tip_relief(config.geometry, config.material, pair, force, model=ms.stiffness_model)
+
+
+def equal_share_mesh_force(config, carrier_torque_n_m: float) -> float:
+    """Mesh force (N) of a carrier (output) torque with equal load sharing and the ring fixed: ``T_sun / (N
+    r_b,sun)``, ``T_sun = T / (1 + Z_r / Z_s)``; the same on the sun-planet and ring-planet mesh of a planet."""
     g = config.geometry
-    t_sun = ms.tip_relief_design_torque_n_m / (1.0 + g.teeth_ring / g.teeth_sun)  # ring fixed, carrier output
-    force = t_sun / (config.planets * g.base_radius("sun"))
-    return design_tip_relief(g, config.material, pair, force, model=ms.stiffness_model)
+    t_sun = carrier_torque_n_m / (1.0 + g.teeth_ring / g.teeth_sun)
+    return t_sun / (config.planets * g.base_radius("sun"))
 
 
 def relief_length_pitches(config, pair: str, contact_ratio: float) -> float:
